@@ -5,6 +5,7 @@
 //! user input.
 
 pub mod balance;
+pub mod decompose;
 pub mod error;
 pub mod frequency;
 pub mod hammarling;

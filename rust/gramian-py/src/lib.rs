@@ -3,6 +3,7 @@
 
 mod balance;
 mod convert;
+mod decompose;
 mod errors;
 mod linalg;
 mod systems;
@@ -14,5 +15,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     linalg::register(m)?;
     systems::register(m)?;
+    decompose::register(m)?;
     balance::register(m)
 }
