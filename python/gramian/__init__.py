@@ -12,7 +12,9 @@ from ._backend import scipy_backend
 from ._core import __version__
 from .norms import h2_norm, hinf_norm
 from .reduction import Reduction, balanced_truncation, hsv, singular_perturbation
+from .shifted import shifted_bt
 from .systems import StateSpace, as_statespace
+from .unstable import additive_decomposition, unstable_bt
 
 __all__ = [
     "StateSpace",
@@ -21,6 +23,9 @@ __all__ = [
     "hsv",
     "balanced_truncation",
     "singular_perturbation",
+    "unstable_bt",
+    "shifted_bt",
+    "additive_decomposition",
     "h2_norm",
     "hinf_norm",
     "linalg",

@@ -1,0 +1,229 @@
+"""Reduction of unstable systems by the stable/antistable decomposition (Enns).
+
+``G = G_s + G_u``: the stable part ``G_s`` is reduced by balanced truncation (or
+singular perturbation), the unstable part ``G_u`` is kept exactly, so
+``G − G_r = G_s − G_sr`` and the balanced-truncation bound of the stable part
+holds for the whole error (Enns, thesis ch. III, last section).
+
+The decomposition (Rust core, ``decompose.rs``): real Schur form of ``A`` ordered
+stable-first, ``T = [T11 T12; 0 T22]``, then the block diagonalization with
+``W = [I Y; 0 I]``, ``T11 Y − Y T22 = −T12`` (Bavely–Stewart).
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+
+from . import _core
+from .exceptions import LinAlgError, LinAlgWarning
+from .reduction import Reduction, balanced_truncation, singular_perturbation
+from .systems import StateSpace, as_statespace
+
+__all__ = ["Decomposition", "additive_decomposition", "unstable_bt"]
+
+#: Default relative stability margin δ: continuous time ``Re λ < −δ·‖A‖_F`` is
+#: stable, discrete time ``|λ| < 1 − δ·max(1, ‖A‖_F)``; everything else
+#: (including poles on or within rounding distance of the boundary) is unstable.
+DEFAULT_MARGIN = _core.default_stability_margin()
+
+#: Above this condition number of the decoupling transformation W the parts are
+#: large and nearly cancel (about ``log10(cond)`` digits are lost): a warning.
+COND_WARN = 1e8
+#: Above this one fewer than ~2 significant digits are left: LinAlgError.
+COND_FAIL = 1e14
+
+
+@dataclass
+class Decomposition:
+    """``G = G_s + G_u`` with ``Ti @ A @ T = diag(stable.A, unstable.A)``.
+
+    Attributes
+    ----------
+    stable, unstable : StateSpace
+        The parts; `stable` carries the feedthrough ``D``, `unstable` has ``D = 0``.
+        Their ``A`` matrices are in real Schur form.
+    T, Ti : ndarray
+        The transformation ``x = T x̃`` and its inverse (stable states first).
+    info : dict
+        ``n_unstable``, ``margin`` (the relative δ), ``norm_y`` (‖Y‖_F),
+        ``sylvester_rcond`` (separation of the two spectra relative to their
+        scale), ``decoupling_cond`` (bound on cond₂(W)), ``warnings``.
+    """
+
+    stable: StateSpace
+    unstable: StateSpace
+    T: np.ndarray
+    Ti: np.ndarray
+    info: dict = field(default_factory=dict)
+
+
+def additive_decomposition(sys, *, margin: Optional[float] = None) -> Decomposition:
+    """Stable/antistable additive decomposition ``G(s) = G_s(s) + G_u(s)``.
+
+    Parameters
+    ----------
+    sys : system
+        Continuous or discrete time.
+    margin : float, optional, keyword-only
+        Relative stability margin δ ≥ 0 (default :data:`DEFAULT_MARGIN` = 1e-7):
+        a pole counts as stable when ``Re λ < −δ·‖A‖_F`` (continuous) or
+        ``|λ| < 1 − δ·max(1, ‖A‖_F)`` (discrete). Poles on the imaginary axis
+        (unit circle) are always unstable.
+
+    Returns
+    -------
+    Decomposition
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        When a stable and an unstable pole coincide to working accuracy, or the
+        decoupling is so ill-conditioned (cond(W) > 1e14) that the parts would
+        be meaningless. Between 1e8 and 1e14 a :class:`LinAlgWarning` is issued.
+    """
+    s = as_statespace(sys)
+    delta = DEFAULT_MARGIN if margin is None else margin
+    if isinstance(delta, bool) or not isinstance(delta, (int, float, np.floating, np.integer)) \
+            or not np.isfinite(delta) or delta < 0:
+        raise ValueError(f"margin must be a finite nonnegative number, got {margin!r}")
+    (a_s, b_s, c_s), (a_u, b_u, c_u), t, ti, norm_y, rcond, cond = _core.stable_antistable(
+        s.A, s.B, s.C, s.dt is not None, float(delta)
+    )
+    info = {
+        "n_unstable": a_u.shape[0],
+        "margin": float(delta),
+        "norm_y": norm_y,
+        "sylvester_rcond": rcond,
+        "decoupling_cond": cond,
+        "warnings": [],
+    }
+    if cond > COND_FAIL:
+        raise LinAlgError(
+            f"the stable/unstable decoupling is too ill-conditioned (cond(W) ≈ {cond:.1e}, "
+            f"‖Y‖_F = {norm_y:.1e}): stable and unstable poles are too close. Increase "
+            "margin= so that the nearby stable poles count as unstable (they are then kept exactly)"
+        )
+    if cond > COND_WARN:
+        msg = (
+            f"ill-conditioned stable/unstable decoupling (cond(W) ≈ {cond:.1e}): about "
+            f"{np.log10(cond):.0f} digits of the parts are lost; consider a larger margin="
+        )
+        info["warnings"].append(msg)
+        warnings.warn(msg, LinAlgWarning, stacklevel=2)
+    stable = StateSpace(a_s, b_s, c_s, s.D, dt=s.dt)
+    unstable = StateSpace(a_u, b_u, c_u, np.zeros_like(s.D), dt=s.dt)
+    return Decomposition(stable=stable, unstable=unstable, T=t, Ti=ti, info=info)
+
+
+_METHODS = {
+    "bt": lambda g, order, tol: balanced_truncation(g, order, tol=tol, method="sqrt"),
+    "balfree": lambda g, order, tol: balanced_truncation(g, order, tol=tol, method="balfree"),
+    "spa": lambda g, order, tol: singular_perturbation(g, order, tol=tol),
+}
+
+
+def unstable_bt(sys, order=None, *, tol=None, method="bt", margin=None) -> Reduction:
+    """Balanced truncation of an unstable system: reduce the stable part, keep the rest.
+
+    ``G = G_s + G_u`` (:func:`additive_decomposition`); ``G_s`` is reduced to
+    ``G_sr`` and ``G_r = G_sr + G_u``, so the poles of ``G_u`` (every pole with
+    ``Re λ ≥ −δ‖A‖_F``, in particular those on the imaginary axis, or outside
+    ``|λ| < 1 − δ`` in discrete time) are kept exactly and
+    ``‖G − G_r‖∞ = ‖G_s − G_sr‖∞ ≤ 2 Σ_{k>r_s} σ_k(G_s)``.
+
+    Parameters
+    ----------
+    sys : system
+        Continuous or discrete time.
+    order : int, optional
+        Number of states of the returned system, unstable ones included; at
+        least the number of unstable poles.
+    tol : float, optional, keyword-only
+        Keep the fewest stable states whose bound ``2 Σ tail`` of the stable
+        part is ≤ `tol` (plus all unstable states).
+    method : {'bt', 'balfree', 'spa'}, keyword-only
+        Reduction of the stable part: square-root balanced truncation,
+        balancing-free square-root truncation, or singular perturbation.
+    margin : float, optional, keyword-only
+        Relative stability margin δ of :func:`additive_decomposition`.
+
+    Returns
+    -------
+    Reduction
+        States ordered stable part first. ``hsv`` and ``error_bound`` refer to
+        the stable part; ``T``/``Ti`` are the overall projections
+        (``sys.A == Ti @ A @ T``; None for 'spa'); ``info`` holds
+        ``n_unstable``, ``unstable_poles``, the decoupling figures of
+        :class:`Decomposition` and the stable-part reduction's info.
+
+    Raises
+    ------
+    ValueError
+        Bad `order`/`tol`/`method`, or an order below the number of unstable poles.
+    numpy.linalg.LinAlgError
+        The decoupling is hopelessly ill-conditioned (see :func:`additive_decomposition`).
+    """
+    s = as_statespace(sys)
+    if method not in _METHODS:
+        raise ValueError(f"method must be 'bt', 'balfree' or 'spa', got {method!r}")
+    if (order is None) == (tol is None):
+        raise ValueError("give exactly one of order= (number of states) or tol= (error bound)")
+    if order is not None:
+        if isinstance(order, bool) or not isinstance(order, (int, np.integer)):
+            raise ValueError(f"order must be an integer, got {order!r}")
+        order = int(order)
+        if not 0 <= order <= s.n:
+            raise ValueError(f"order must be between 0 and {s.n} (the number of states), got {order}")
+    dec = additive_decomposition(s, margin=margin)
+    gs, gu = dec.stable, dec.unstable
+    n_u, k = gu.n, gs.n
+    if order is not None and order < n_u:
+        raise ValueError(
+            f"order {order} is below the number of unstable poles ({n_u}), which unstable_bt "
+            f"keeps exactly: use order >= {n_u}"
+        )
+    info = dict(dec.info)
+    info["unstable_poles"] = gu.poles()
+    name = f"unstable_bt/{method}"
+    if k == 0:  # nothing stable to reduce: the system itself
+        return Reduction(
+            sys=s, order=s.n, method=name, hsv=np.zeros(0), error_bound=0.0,
+            T=np.eye(s.n), Ti=np.eye(s.n), info=info,
+        )
+    try:
+        red = _METHODS[method](gs, None if order is None else order - n_u, tol)
+    except ValueError as exc:
+        raise ValueError(
+            f"reducing the stable part ({k} states; {n_u} unstable states are kept on top "
+            f"of its order): {exc}"
+        ) from None
+    for key, value in red.info.items():
+        if key == "warnings":
+            info["warnings"] = info["warnings"] + list(value)
+        else:
+            info[key] = value
+    info["stable_order"] = red.order
+    r = red.order + n_u
+    a = np.zeros((r, r))
+    a[: red.order, : red.order] = red.sys.A
+    a[red.order :, red.order :] = gu.A
+    b = np.vstack([red.sys.B, gu.B])
+    c = np.hstack([red.sys.C, gu.C])
+    t = ti = None
+    if red.T is not None:
+        t = np.hstack([dec.T[:, :k] @ red.T, dec.T[:, k:]])
+        ti = np.vstack([red.Ti @ dec.Ti[:k], dec.Ti[k:]])
+    return Reduction(
+        sys=StateSpace(a, b, c, red.sys.D, dt=s.dt),
+        order=r,
+        method=name,
+        hsv=red.hsv,
+        error_bound=red.error_bound,
+        T=t,
+        Ti=ti,
+        info=info,
+    )
