@@ -278,7 +278,7 @@ def test_margin_moves_slow_stable_poles_to_the_kept_part():
     rng = np.random.default_rng(8)
     sys = _system(rng, [-1e-3, -1.0, -2.0, -3.0], [1.0], m=1, p=1)
     assert gramian.unstable_bt(sys, 2).info["n_unstable"] == 1
-    norm_a = np.linalg.norm(sys.A)
+    norm_a = gramian.unstable.stability_scale(sys.A)
     red = gramian.unstable_bt(sys, 2, margin=2e-3 / norm_a)
     assert red.info["n_unstable"] == 2
     assert _match(red.sys.poles(), np.array([-1e-3, 1.0])) < 1e-8

@@ -16,7 +16,7 @@ import numpy as np
 
 from .reduction import Reduction, balanced_truncation
 from .systems import StateSpace, as_statespace
-from .unstable import DEFAULT_MARGIN
+from .unstable import DEFAULT_MARGIN, stability_scale
 
 __all__ = ["shifted_bt", "default_shift"]
 
@@ -28,14 +28,15 @@ def default_shift(sys) -> float:
     """The shift ``a`` that :func:`shifted_bt` uses when ``shift=None``.
 
     ``a = max(0, max Re λ) + 0.01·ω₀`` where ω₀ is the smallest modulus among the
-    poles that are not (numerically) zero — for a flexible structure the
+    poles that are not (numerically) zero, ``|λ| > δ·ν`` with δ = 1e-7 and ν =
+    :func:`gramian.unstable.stability_scale` of A — for a flexible structure the
     slowest vibration mode. The paper only asks for some ``a = ε > 0``
     (Theorem 2) and wants the imaginary-axis poles to stay the dominant poles of
     the shifted system (Remark 3); this rule moves them into the left half plane
     with a damping ratio of at most 1 %, small against the modal spacing, while
     keeping the shifted Gramians finite. (The paper's Example 1 used a = 0.2,
     i.e. 1.3 % of its slowest mode, 15.42 rad/s; see ``tests/test_shifted.py``.)
-    When every pole is zero, ``ω₀ = ‖A‖_F`` (or 1 for ``A = 0``).
+    When every pole is zero, ``ω₀ = ν`` (or 1 for ``A = 0``).
     """
     s = as_statespace(sys)
     if s.dt is not None:
@@ -43,7 +44,7 @@ def default_shift(sys) -> float:
     poles = s.poles()
     if poles.size == 0:
         return 0.0
-    scale = np.linalg.norm(s.A)
+    scale = stability_scale(s.A)
     nonzero = np.abs(poles)[np.abs(poles) > DEFAULT_MARGIN * scale]
     omega0 = nonzero.min() if nonzero.size else (scale if scale > 0 else 1.0)
     return float(max(0.0, poles.real.max()) + SHIFT_FRACTION * omega0)
@@ -94,8 +95,7 @@ def shifted_bt(sys, order=None, *, shift=None, tol=None) -> Reduction:
     if s.dt is not None:
         raise ValueError("shifted_bt is for continuous-time systems (paper 000); use unstable_bt in discrete time")
     poles = s.poles()
-    scale = np.linalg.norm(s.A)
-    boundary = DEFAULT_MARGIN * scale  # |Re λ| below this counts as on the axis
+    boundary = DEFAULT_MARGIN * stability_scale(s.A)  # |Re λ| below this: on the axis
     max_re = float(poles.real.max()) if poles.size else -np.inf
     if shift is None:
         a = default_shift(s)

@@ -23,11 +23,13 @@ from .exceptions import LinAlgError, LinAlgWarning
 from .reduction import Reduction, balanced_truncation, singular_perturbation
 from .systems import StateSpace, as_statespace
 
-__all__ = ["Decomposition", "additive_decomposition", "unstable_bt"]
+__all__ = ["Decomposition", "additive_decomposition", "stability_scale", "unstable_bt"]
 
-#: Default relative stability margin δ: continuous time ``Re λ < −δ·‖A‖_F`` is
-#: stable, discrete time ``|λ| < 1 − δ·max(1, ‖A‖_F)``; everything else
-#: (including poles on or within rounding distance of the boundary) is unstable.
+#: Default relative stability margin δ (1e-7 ≈ 7√ε): continuous time
+#: ``Re λ < −δ·ν`` is stable, discrete time ``|λ| < 1 − δ·max(1, ν)``, with ν the
+#: Frobenius norm of A after diagonal balancing (:func:`stability_scale`);
+#: everything else (poles on or within rounding distance of the boundary, e.g. a
+#: double integrator split by rounding) is unstable.
 DEFAULT_MARGIN = _core.default_stability_margin()
 
 #: Above this condition number of the decoupling transformation W the parts are
@@ -35,6 +37,17 @@ DEFAULT_MARGIN = _core.default_stability_margin()
 COND_WARN = 1e8
 #: Above this one fewer than ~2 significant digits are left: LinAlgError.
 COND_FAIL = 1e14
+
+
+def stability_scale(a) -> float:
+    """ν = ‖D⁻¹ A D‖_F for the diagonal D of Parlett–Reinsch balancing.
+
+    The scale of the rounding errors in A's computed eigenvalues; the stability
+    margin of :func:`additive_decomposition` is relative to it. Unlike ‖A‖_F it
+    does not change when the states are rescaled (a companion form of the
+    flexible arm has ‖A‖_F ≈ 2e14 but ν of the order of its largest pole).
+    """
+    return float(_core.balanced_norm(np.asarray(a, dtype=float)))
 
 
 @dataclass
@@ -49,7 +62,8 @@ class Decomposition:
     T, Ti : ndarray
         The transformation ``x = T x̃`` and its inverse (stable states first).
     info : dict
-        ``n_unstable``, ``margin`` (the relative δ), ``norm_y`` (‖Y‖_F),
+        ``n_unstable``, ``margin`` (the relative δ), ``absolute_margin`` (δ·ν,
+        or δ·max(1, ν) in discrete time), ``norm_y`` (‖Y‖_F),
         ``sylvester_rcond`` (separation of the two spectra relative to their
         scale), ``decoupling_cond`` (bound on cond₂(W)), ``warnings``.
     """
@@ -70,9 +84,11 @@ def additive_decomposition(sys, *, margin: Optional[float] = None) -> Decomposit
         Continuous or discrete time.
     margin : float, optional, keyword-only
         Relative stability margin δ ≥ 0 (default :data:`DEFAULT_MARGIN` = 1e-7):
-        a pole counts as stable when ``Re λ < −δ·‖A‖_F`` (continuous) or
-        ``|λ| < 1 − δ·max(1, ‖A‖_F)`` (discrete). Poles on the imaginary axis
-        (unit circle) are always unstable.
+        a pole counts as stable when ``Re λ < −δ·ν`` (continuous) or
+        ``|λ| < 1 − δ·max(1, ν)`` (discrete), ν = :func:`stability_scale` of A
+        (the Frobenius norm after diagonal balancing, so a scaling of the states
+        does not change the split). Poles on the imaginary axis (unit circle)
+        are always unstable.
 
     Returns
     -------
@@ -90,12 +106,13 @@ def additive_decomposition(sys, *, margin: Optional[float] = None) -> Decomposit
     if isinstance(delta, bool) or not isinstance(delta, (int, float, np.floating, np.integer)) \
             or not np.isfinite(delta) or delta < 0:
         raise ValueError(f"margin must be a finite nonnegative number, got {margin!r}")
-    (a_s, b_s, c_s), (a_u, b_u, c_u), t, ti, norm_y, rcond, cond = _core.stable_antistable(
+    (a_s, b_s, c_s), (a_u, b_u, c_u), t, ti, norm_y, rcond, cond, absolute = _core.stable_antistable(
         s.A, s.B, s.C, s.dt is not None, float(delta)
     )
     info = {
         "n_unstable": a_u.shape[0],
         "margin": float(delta),
+        "absolute_margin": absolute,
         "norm_y": norm_y,
         "sylvester_rcond": rcond,
         "decoupling_cond": cond,
@@ -131,8 +148,8 @@ def unstable_bt(sys, order=None, *, tol=None, method="bt", margin=None) -> Reduc
 
     ``G = G_s + G_u`` (:func:`additive_decomposition`); ``G_s`` is reduced to
     ``G_sr`` and ``G_r = G_sr + G_u``, so the poles of ``G_u`` (every pole with
-    ``Re λ ≥ −δ‖A‖_F``, in particular those on the imaginary axis, or outside
-    ``|λ| < 1 − δ`` in discrete time) are kept exactly and
+    ``Re λ ≥ −δ·ν``, in particular those on the imaginary axis, or outside
+    ``|λ| < 1 − δ·max(1, ν)`` in discrete time) are kept exactly and
     ``‖G − G_r‖∞ = ‖G_s − G_sr‖∞ ≤ 2 Σ_{k>r_s} σ_k(G_s)``.
 
     Parameters

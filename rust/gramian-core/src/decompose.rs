@@ -10,9 +10,13 @@
 //! 3. With the overall transformation `x = S x̃`, `S = Z W`, `S⁻¹ = W⁻¹ Zᵀ`:
 //!    `G_s = (T11, (S⁻¹B)₁, (CS)₁)`, `G_u = (T22, (S⁻¹B)₂, (CS)₂)`.
 //!
-//! Stability is decided with a margin `δ` (relative to `‖A‖_F`) so that poles on
-//! or numerically near the stability boundary count as unstable:
-//! continuous time `Re λ < −δ·‖A‖_F`, discrete time `|λ| < 1 − δ·max(1, ‖A‖_F)`.
+//! Stability is decided with a margin `δ` so that poles on or numerically near
+//! the stability boundary count as unstable: continuous time `Re λ < −δ·ν`,
+//! discrete time `|λ| < 1 − δ·max(1, ν)`, where `ν = ‖D⁻¹ A D‖_F` is the
+//! Frobenius norm of `A` after diagonal (Parlett–Reinsch) balancing
+//! ([`balanced_norm`]): the scale of the eigenvalue rounding errors, invariant
+//! to a scaling of the states (a companion form has a huge `‖A‖_F` but well
+//! determined eigenvalues).
 //!
 //! | here | SLICOT / LAPACK |
 //! | --- | --- |
@@ -50,6 +54,8 @@ pub struct Decomposition {
     /// Separation estimate of the Sylvester equation (smallest `|λ_s − λ_u|`
     /// relative to `max(‖T11‖_F, ‖T22‖_F)`); 1 when one part is empty.
     pub rcond: f64,
+    /// The absolute margin used: `δ·ν` (continuous) or `δ·max(1, ν)` (discrete).
+    pub margin: f64,
     /// Upper bound on the 2-norm condition number of `W`:
     /// `((y + √(y² + 4)) / 2)²` with `y = ‖Y‖_F` (1 when `Y` is empty).
     pub cond: f64,
@@ -69,13 +75,48 @@ fn is_stable(lam: c64, discrete: bool, tol: f64) -> bool {
     }
 }
 
-/// The absolute margin for a matrix of Frobenius norm `norm_a` (see the module docs).
-pub fn absolute_margin(norm_a: f64, discrete: bool, margin: f64) -> f64 {
+/// The absolute margin for a matrix of balanced norm `nu` (see the module docs).
+pub fn absolute_margin(nu: f64, discrete: bool, margin: f64) -> f64 {
     if discrete {
-        margin * norm_a.max(1.0)
+        margin * nu.max(1.0)
     } else {
-        margin * norm_a
+        margin * nu
     }
+}
+
+/// `‖D⁻¹ A D‖_F` for the diagonal `D` (powers of 2) of Parlett–Reinsch
+/// balancing: each sweep scales state `i` so that the off-diagonal 2-norms of
+/// row and column `i` become nearly equal, until no scaling reduces their sum of
+/// squares by 5 % (at most 100 sweeps).
+pub fn balanced_norm(a: MatRef<'_, f64>) -> f64 {
+    let n = a.nrows();
+    let mut m = a.to_owned();
+    for _ in 0..100 {
+        let mut converged = true;
+        for i in 0..n {
+            let (mut c2, mut r2) = (0.0, 0.0);
+            for k in (0..n).filter(|&k| k != i) {
+                c2 += m[(k, i)] * m[(k, i)];
+                r2 += m[(i, k)] * m[(i, k)];
+            }
+            if c2 == 0.0 || r2 == 0.0 || !(c2 + r2).is_finite() {
+                continue;
+            }
+            // f = 2^round(log2(√(r/c))) equalizes c·f and r/f.
+            let f = (0.25 * (r2 / c2).log2()).round().exp2();
+            if f != 1.0 && c2 * f * f + r2 / (f * f) < 0.95 * (c2 + r2) {
+                converged = false;
+                for k in 0..n {
+                    m[(k, i)] *= f;
+                    m[(i, k)] /= f;
+                }
+            }
+        }
+        if converged {
+            break;
+        }
+    }
+    m.norm_l2()
 }
 
 /// Additive decomposition `C(sI − A)⁻¹B = G_s + G_u` into the stable and the
@@ -107,7 +148,7 @@ pub fn stable_antistable(
             )));
         }
     }
-    let tol = absolute_margin(a.norm_l2(), discrete, margin);
+    let tol = absolute_margin(balanced_norm(a), discrete, margin);
     let (mut t, mut z) = real_schur(a, par)?;
     let select: Vec<bool> = eigenvalues(t.as_ref())
         .into_iter()
@@ -180,6 +221,7 @@ pub fn stable_antistable(
         ti: si,
         y_norm,
         rcond,
+        margin: tol,
         cond,
     })
 }
@@ -424,7 +466,7 @@ mod tests {
             stable_antistable(a.as_ref(), b.as_ref(), c.as_ref(), false, margin, Par::Seq).unwrap()
         };
         assert_eq!(run(DEFAULT_MARGIN).unstable.a.nrows(), 0);
-        // ‖A‖_F is a few units: a margin of 1e-2 covers the pole at −1e-3.
+        // ν is a few units: a margin of 1e-2 covers the pole at −1e-3.
         let dec = run(1e-2);
         assert_eq!(dec.unstable.a.nrows(), 1);
         assert!((dec.unstable.a[(0, 0)] + 1e-3).abs() < 1e-12);
@@ -471,6 +513,24 @@ mod tests {
         let err = stable_antistable(a.as_ref(), b.as_ref(), c.as_ref(), false, 0.0, Par::Seq)
             .unwrap_err();
         assert!(matches!(err, GramianError::Singular(_)), "{err:?}");
+    }
+
+    #[test]
+    fn balanced_norm_ignores_state_scaling() {
+        let mut rng = StdRng::seed_from_u64(6);
+        let a = random(6, 6, &mut rng);
+        let scales = [1.0, 1e6, 1e-4, 3.0, 1e3, 1e-8];
+        let scaled = Mat::from_fn(6, 6, |i, j| a[(i, j)] * scales[j] / scales[i]);
+        assert!(scaled.norm_l2() > 1e10 * a.norm_l2());
+        let (nu, nu_scaled) = (balanced_norm(a.as_ref()), balanced_norm(scaled.as_ref()));
+        assert!(nu <= a.norm_l2() * (1.0 + 1e-12));
+        assert!(
+            nu_scaled < 3.0 * nu && nu < 3.0 * nu_scaled,
+            "{nu} vs {nu_scaled}"
+        );
+        // A triangular matrix cannot be balanced further than its diagonal allows.
+        let t = faer::mat![[1.0, 0.0], [0.0, 2.0]];
+        assert!((balanced_norm(t.as_ref()) - 5f64.sqrt()).abs() < 1e-15);
     }
 
     #[test]

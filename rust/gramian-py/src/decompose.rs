@@ -15,11 +15,12 @@ type DecompositionPy<'py> = (
     f64,
     f64,
     f64,
+    f64,
 );
 
-/// `((A_s, B_s, C_s), (A_u, B_u, C_u), S, S⁻¹, ‖Y‖_F, rcond, cond)` with
-/// `S⁻¹ A S = diag(A_s, A_u)`; stable means `Re λ < −margin·‖A‖_F` (continuous)
-/// or `|λ| < 1 − margin·max(1, ‖A‖_F)` (discrete).
+/// `((A_s, B_s, C_s), (A_u, B_u, C_u), S, S⁻¹, ‖Y‖_F, rcond, cond, absolute margin)`
+/// with `S⁻¹ A S = diag(A_s, A_u)`; stable means `Re λ < −margin·ν` (continuous)
+/// or `|λ| < 1 − margin·max(1, ν)` (discrete), `ν` the balanced norm of `A`.
 #[pyfunction]
 fn stable_antistable<'py>(
     py: Python<'py>,
@@ -42,7 +43,19 @@ fn stable_antistable<'py>(
         dec.y_norm,
         dec.rcond,
         dec.cond,
+        dec.margin,
     ))
+}
+
+/// `‖D⁻¹ A D‖_F` after diagonal (Parlett–Reinsch) balancing: the scale of `A`'s
+/// eigenvalue errors.
+#[pyfunction]
+fn balanced_norm(a: PyReadonlyArray2<'_, f64>) -> PyResult<f64> {
+    let av = view(&a, "A")?;
+    if av.nrows() != av.ncols() {
+        return Err(pyo3::exceptions::PyValueError::new_err("A must be square"));
+    }
+    Ok(decompose::balanced_norm(av))
 }
 
 /// The default relative stability margin of [`stable_antistable`].
@@ -54,5 +67,6 @@ fn default_stability_margin() -> f64 {
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(stable_antistable, m)?)?;
     m.add_function(wrap_pyfunction!(default_stability_margin, m)?)?;
+    m.add_function(wrap_pyfunction!(balanced_norm, m)?)?;
     Ok(())
 }
