@@ -157,7 +157,7 @@ def test_decomposition_matches_scipy_and_is_exact():
     # Spectra of the parts, against scipy's ordered Schur form.
     np.testing.assert_allclose(np.sort_complex(dec.stable.poles()), np.sort_complex(gs.poles()), rtol=1e-10)
     np.testing.assert_allclose(np.sort_complex(dec.unstable.poles()), np.sort_complex(gu.poles()), rtol=1e-10)
-    s_pts = np.array([0.3j, 2j, 1.0 + 1.0j, 7.0])
+    s_pts = np.array([0.3j, 2j, 1.3 + 0.7j, 7.0])
     np.testing.assert_allclose(dec.stable(s_pts) + dec.unstable(s_pts), sys(s_pts), rtol=1e-10)
     np.testing.assert_allclose(dec.stable(s_pts), gs(s_pts), rtol=1e-9)
     np.testing.assert_allclose(dec.unstable.D, 0.0)
@@ -311,3 +311,32 @@ def test_accepts_other_system_types():
     assert isinstance(red.sys, gramian.StateSpace)
     assert isinstance(control.ss(red.sys.A, red.sys.B, red.sys.C, red.sys.D), control.StateSpace)
     np.testing.assert_allclose(red.sys(0.5j), red2.sys(0.5j), rtol=1e-12)
+
+
+@pytest.mark.parametrize("scale", [1e-3, 1.0, 1e4])
+def test_double_integrator_behind_a_bad_state_scaling(scale):
+    # A double pole at 0 (split by rounding), an undamped pair and stable poles,
+    # hidden by an orthogonal transformation and a state scaling over 1e±4:
+    # the boundary poles stay together in the kept part, the decoupling is benign.
+    rng = np.random.default_rng(6)
+    d = sla.block_diag([[0.0, 1.0], [0.0, 0.0]], [[0.0, 3.0], [-3.0, 0.0]], np.diag(-rng.uniform(0.5, 3, 6))) * scale
+    n = d.shape[0]
+    q, _ = np.linalg.qr(rng.standard_normal((n, n)))
+    m = q @ np.diag(10.0 ** rng.uniform(-4, 4, n))
+    a = np.linalg.solve(m, d @ m)
+    b, c = rng.standard_normal((n, 1)), rng.standard_normal((1, n))
+    sys = gramian.StateSpace(a, b, c)
+    well_scaled = gramian.StateSpace(d, m @ b, c @ np.linalg.inv(m))  # same G, evaluated accurately
+    red = gramian.unstable_bt(sys, 6)
+    assert red.info["n_unstable"] == 4
+    assert red.info["decoupling_cond"] < 1e3
+    up = red.info["unstable_poles"] / scale
+    assert np.sort(np.abs(up.imag)) == pytest.approx([0, 0, 3, 3], abs=1e-6)
+    assert np.abs(up.real).max() < 1e-6
+    np.testing.assert_allclose(red.Ti @ a @ red.T, red.sys.A, atol=1e-10 * np.abs(red.sys.A).max())
+    w = np.linspace(0.1, 10, 200) * scale
+    w = w[np.abs(w - 3 * scale) > 0.05 * scale]
+    err = np.abs(well_scaled.freqresp(w) - red.sys.freqresp(w)).max()
+    assert err <= red.error_bound * (1 + 1e-6)
+    # Same reduction as from the well-scaled realization.
+    assert red.hsv == pytest.approx(gramian.unstable_bt(well_scaled, 6).hsv, rel=1e-6)

@@ -10,6 +10,11 @@
 //! 3. With the overall transformation `x = S x̃`, `S = Z W`, `S⁻¹ = W⁻¹ Zᵀ`:
 //!    `G_s = (T11, (S⁻¹B)₁, (CS)₁)`, `G_u = (T22, (S⁻¹B)₂, (CS)₂)`.
 //!
+//! `A` is first balanced, `A ← D⁻¹ A D` (diagonal `D`, powers of 2, exact;
+//! [`balance`]), as LAPACK's eigenvalue drivers do, so that the Schur form's
+//! eigenvalue errors are of the order `ε·ν` used by the margin below; `D` is
+//! folded into the returned transformation (`D Z W`).
+//!
 //! Stability is decided with a margin `δ` so that poles on or numerically near
 //! the stability boundary count as unstable: continuous time `Re λ < −δ·ν`,
 //! discrete time `|λ| < 1 − δ·max(1, ν)`, where `ν = ‖D⁻¹ A D‖_F` is the
@@ -20,7 +25,8 @@
 //!
 //! | here | SLICOT / LAPACK |
 //! | --- | --- |
-//! | [`stable_antistable`] | `TB01KD` (`dgees` + `dtrsen` + `dtrsyl`) |
+//! | [`stable_antistable`] | `TB01KD` (`dgebal` + `dgees` + `dtrsen` + `dtrsyl`) |
+//! | [`balance`] | `dgebal` (`job = 'S'`) |
 
 use crate::error::{require_system, GramianError, Result};
 use crate::schur::blocks::eigenvalues;
@@ -45,9 +51,9 @@ pub struct Decomposition {
     pub stable: Triple,
     /// Unstable part `(T22, B_u, C_u)`; `T22` is in real Schur form.
     pub unstable: Triple,
-    /// `S = Z W` (`x = S x̃`): `S⁻¹ A S = diag(A_s, A_u)`.
+    /// `S = D Z W` (`x = S x̃`): `S⁻¹ A S = diag(A_s, A_u)`.
     pub t: Mat<f64>,
-    /// `S⁻¹ = W⁻¹ Zᵀ`.
+    /// `S⁻¹ = W⁻¹ Zᵀ D⁻¹`.
     pub ti: Mat<f64>,
     /// `‖Y‖_F` of the coupling solution.
     pub y_norm: f64,
@@ -84,13 +90,14 @@ pub fn absolute_margin(nu: f64, discrete: bool, margin: f64) -> f64 {
     }
 }
 
-/// `‖D⁻¹ A D‖_F` for the diagonal `D` (powers of 2) of Parlett–Reinsch
-/// balancing: each sweep scales state `i` so that the off-diagonal 2-norms of
-/// row and column `i` become nearly equal, until no scaling reduces their sum of
-/// squares by 5 % (at most 100 sweeps).
-pub fn balanced_norm(a: MatRef<'_, f64>) -> f64 {
+/// Parlett–Reinsch balancing `A_bal = D⁻¹ A D` with `D = diag(d)` (powers of 2,
+/// so `A_bal` is exact): each sweep scales state `i` so that the off-diagonal
+/// 2-norms of row and column `i` become nearly equal, until no scaling reduces
+/// their sum of squares by 5 % (at most 100 sweeps). LAPACK `dgebal` (`job = 'S'`).
+pub fn balance(a: MatRef<'_, f64>) -> (Mat<f64>, Vec<f64>) {
     let n = a.nrows();
     let mut m = a.to_owned();
+    let mut d = vec![1.0; n];
     for _ in 0..100 {
         let mut converged = true;
         for i in 0..n {
@@ -102,10 +109,11 @@ pub fn balanced_norm(a: MatRef<'_, f64>) -> f64 {
             if c2 == 0.0 || r2 == 0.0 || !(c2 + r2).is_finite() {
                 continue;
             }
-            // f = 2^round(log2(√(r/c))) equalizes c·f and r/f.
-            let f = (0.25 * (r2 / c2).log2()).round().exp2();
+            // f = 2^round(log2((r/c)^(1/2))) equalizes c·f and r/f (capped per step).
+            let f = (0.25 * (r2 / c2).log2()).round().clamp(-64.0, 64.0).exp2();
             if f != 1.0 && c2 * f * f + r2 / (f * f) < 0.95 * (c2 + r2) {
                 converged = false;
+                d[i] *= f;
                 for k in 0..n {
                     m[(k, i)] *= f;
                     m[(i, k)] /= f;
@@ -116,7 +124,12 @@ pub fn balanced_norm(a: MatRef<'_, f64>) -> f64 {
             break;
         }
     }
-    m.norm_l2()
+    (m, d)
+}
+
+/// `ν = ‖D⁻¹ A D‖_F` of the balanced matrix of [`balance`].
+pub fn balanced_norm(a: MatRef<'_, f64>) -> f64 {
+    balance(a).0.norm_l2()
 }
 
 /// Additive decomposition `C(sI − A)⁻¹B = G_s + G_u` into the stable and the
@@ -148,8 +161,12 @@ pub fn stable_antistable(
             )));
         }
     }
-    let tol = absolute_margin(balanced_norm(a), discrete, margin);
-    let (mut t, mut z) = real_schur(a, par)?;
+    // Work on the balanced system (D⁻¹ A D, D⁻¹ B, C D); D is folded into S below.
+    let (ab, dscale) = balance(a);
+    let tol = absolute_margin(ab.norm_l2(), discrete, margin);
+    let bb = Mat::from_fn(n, b.ncols(), |i, j| b[(i, j)] / dscale[i]);
+    let cb = Mat::from_fn(c.nrows(), n, |i, j| c[(i, j)] * dscale[j]);
+    let (mut t, mut z) = real_schur(ab.as_ref(), par)?;
     let select: Vec<bool> = eigenvalues(t.as_ref())
         .into_iter()
         .map(|lam| is_stable(lam, discrete, tol))
@@ -200,9 +217,26 @@ pub fn stable_antistable(
         par,
     );
     let mut sb = Mat::<f64>::zeros(n, b.ncols());
-    matmul(sb.as_mut(), Accum::Replace, si.as_ref(), b, 1.0, par);
+    matmul(
+        sb.as_mut(),
+        Accum::Replace,
+        si.as_ref(),
+        bb.as_ref(),
+        1.0,
+        par,
+    );
     let mut cs = Mat::<f64>::zeros(c.nrows(), n);
-    matmul(cs.as_mut(), Accum::Replace, c, s.as_ref(), 1.0, par);
+    matmul(
+        cs.as_mut(),
+        Accum::Replace,
+        cb.as_ref(),
+        s.as_ref(),
+        1.0,
+        par,
+    );
+    // Overall: x = D S x̃, x̃ = S⁻¹ D⁻¹ x.
+    let s = Mat::from_fn(n, n, |i, j| dscale[i] * s[(i, j)]);
+    let si = Mat::from_fn(n, n, |i, j| si[(i, j)] / dscale[j]);
 
     let stable = Triple {
         a: t.as_ref().submatrix(0, 0, k, k).to_owned(),
@@ -531,6 +565,40 @@ mod tests {
         // A triangular matrix cannot be balanced further than its diagonal allows.
         let t = faer::mat![[1.0, 0.0], [0.0, 2.0]];
         assert!((balanced_norm(t.as_ref()) - 5f64.sqrt()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn badly_scaled_double_integrator_stays_together() {
+        // A double pole at 0, an undamped pair and stable poles, behind a state
+        // scaling spanning 1e±4: balancing undoes the scaling, and the double
+        // pole (split by rounding) is classified as unstable as a whole.
+        let mut rng = StdRng::seed_from_u64(9);
+        let mut d = Mat::<f64>::zeros(6, 6);
+        d[(0, 1)] = 1.0;
+        d[(2, 3)] = 3.0;
+        d[(3, 2)] = -3.0;
+        for (i, l) in [(4, -1.0), (5, -2.5)] {
+            d[(i, i)] = l;
+        }
+        let q = random(6, 6, &mut rng).qr().compute_Q();
+        let scales = [1e4, 1e-4, 3.0, 1e2, 1e-3, 1.0];
+        let m = Mat::from_fn(6, 6, |i, j| q[(i, j)] * scales[j]);
+        let mi = m.partial_piv_lu().inverse();
+        let a = mul(mul(mi.as_ref(), d.as_ref()).as_ref(), m.as_ref());
+        let (b, c) = (random(6, 1, &mut rng), random(1, 6, &mut rng));
+        let dec = stable_antistable(
+            a.as_ref(),
+            b.as_ref(),
+            c.as_ref(),
+            false,
+            DEFAULT_MARGIN,
+            Par::Seq,
+        )
+        .unwrap();
+        assert_eq!(dec.unstable.a.nrows(), 4);
+        assert!(dec.cond < 1e6, "cond {}", dec.cond);
+        let eye = Mat::<f64>::identity(6, 6);
+        assert!(rel_diff(mul(dec.ti.as_ref(), dec.t.as_ref()).as_ref(), eye.as_ref()) < 1e-10);
     }
 
     #[test]
