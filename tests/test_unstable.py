@@ -340,3 +340,25 @@ def test_double_integrator_behind_a_bad_state_scaling(scale):
     assert err <= red.error_bound * (1 + 1e-6)
     # Same reduction as from the well-scaled realization.
     assert red.hsv == pytest.approx(gramian.unstable_bt(well_scaled, 6).hsv, rel=1e-6)
+
+
+@pytest.mark.slycot
+@pytest.mark.parametrize("discrete", [False, True])
+def test_against_slycot_ab09md(discrete):
+    """SLICOT AB09MD: square-root BT of the α-stable part, unstable part kept."""
+    slycot = pytest.importorskip("slycot")
+    rng = np.random.default_rng(31)
+    stable = _random_poles(rng, 4, 3, discrete=discrete, stable=True)
+    unstable = _random_poles(rng, 1, 1, discrete=discrete, stable=False)
+    sys = _system(rng, stable, unstable, m=2, p=2, discrete=discrete)
+    order = 3 + 4
+    nr, ar, br, cr, ns, hsv = slycot.ab09md(
+        "D" if discrete else "C", "B", "N", sys.n, sys.m, sys.p, sys.A, sys.B, sys.C,
+        alpha=1.0 if discrete else 0.0, nr=order, tol=0.0,
+    )
+    red = gramian.unstable_bt(sys, order)
+    assert (nr, ns) == (order, sys.n - 3)
+    np.testing.assert_allclose(red.hsv, hsv[:ns], rtol=1e-9)
+    ref = gramian.StateSpace(ar[:nr, :nr], br[:nr], cr[:, :nr], sys.D, dt=sys.dt)
+    pts = _points(sys, np.linspace(0.0, 3.0, 41))
+    np.testing.assert_allclose(red.sys(pts), ref(pts), rtol=1e-8, atol=1e-10 * np.abs(ref(pts)).max())

@@ -23,6 +23,11 @@ __all__ = ["shifted_bt", "default_shift"]
 #: The default shift is this fraction of the smallest nonzero pole modulus.
 SHIFT_FRACTION = 0.01
 
+_DISCRETE = (
+    "shifted_bt is for continuous-time systems (paper 000 covers only those); "
+    "use unstable_bt in discrete time"
+)
+
 
 def default_shift(sys) -> float:
     """The shift ``a`` that :func:`shifted_bt` uses when ``shift=None``.
@@ -40,7 +45,7 @@ def default_shift(sys) -> float:
     """
     s = as_statespace(sys)
     if s.dt is not None:
-        raise ValueError("shifted_bt is for continuous-time systems (paper 000); use unstable_bt in discrete time")
+        raise ValueError(_DISCRETE)
     poles = s.poles()
     if poles.size == 0:
         return 0.0
@@ -93,7 +98,7 @@ def shifted_bt(sys, order=None, *, shift=None, tol=None) -> Reduction:
     """
     s = as_statespace(sys)
     if s.dt is not None:
-        raise ValueError("shifted_bt is for continuous-time systems (paper 000); use unstable_bt in discrete time")
+        raise ValueError(_DISCRETE)
     poles = s.poles()
     boundary = DEFAULT_MARGIN * stability_scale(s.A)  # |Re λ| below this: on the axis
     max_re = float(poles.real.max()) if poles.size else -np.inf
@@ -114,9 +119,10 @@ def shifted_bt(sys, order=None, *, shift=None, tol=None) -> Reduction:
     marginal = poles.size > 0 and not unstable and max_re >= -boundary
     if unstable:
         msg = (
-            f"the system has poles in the open right half plane (max Re λ = {max_re:g}); Theorem 2 of "
-            "the shifted-BT paper covers marginally stable systems and the reduced model's unstable "
-            "poles are only approximations; unstable_bt keeps them exactly"
+            f"the system has poles in the open right half plane (max Re λ = {max_re:g}); "
+            "Theorem 2 of the shifted-BT paper covers marginally stable systems and the "
+            "reduced model's unstable poles are only approximations; unstable_bt keeps "
+            "them exactly"
         )
         info_warnings.append(msg)
         warnings.warn(msg, RuntimeWarning, stacklevel=2)

@@ -106,9 +106,8 @@ def additive_decomposition(sys, *, margin: Optional[float] = None) -> Decomposit
     if isinstance(delta, bool) or not isinstance(delta, (int, float, np.floating, np.integer)) \
             or not np.isfinite(delta) or delta < 0:
         raise ValueError(f"margin must be a finite nonnegative number, got {margin!r}")
-    (a_s, b_s, c_s), (a_u, b_u, c_u), t, ti, norm_y, rcond, cond, absolute = _core.stable_antistable(
-        s.A, s.B, s.C, s.dt is not None, float(delta)
-    )
+    parts = _core.stable_antistable(s.A, s.B, s.C, s.dt is not None, float(delta))
+    (a_s, b_s, c_s), (a_u, b_u, c_u), t, ti, norm_y, rcond, cond, absolute = parts
     info = {
         "n_unstable": a_u.shape[0],
         "margin": float(delta),
@@ -194,7 +193,9 @@ def unstable_bt(sys, order=None, *, tol=None, method="bt", margin=None) -> Reduc
             raise ValueError(f"order must be an integer, got {order!r}")
         order = int(order)
         if not 0 <= order <= s.n:
-            raise ValueError(f"order must be between 0 and {s.n} (the number of states), got {order}")
+            raise ValueError(
+                f"order must be between 0 and {s.n} (the number of states), got {order}"
+            )
     dec = additive_decomposition(s, margin=margin)
     gs, gu = dec.stable, dec.unstable
     n_u, k = gu.n, gs.n
