@@ -99,7 +99,13 @@ def additive_decomposition(sys, *, margin: Optional[float] = None) -> Decomposit
     numpy.linalg.LinAlgError
         When a stable and an unstable pole coincide to working accuracy, or the
         decoupling is so ill-conditioned (cond(W) > 1e14) that the parts would
-        be meaningless. Between 1e8 and 1e14 a :class:`LinAlgWarning` is issued.
+        be meaningless.
+
+    Warns
+    -----
+    LinAlgWarning
+        When 1e8 < cond(W) ≤ 1e14: about ``log10 cond(W)`` digits of the parts are
+        lost to cancellation (also recorded in ``info['warnings']``).
     """
     s = as_statespace(sys)
     delta = DEFAULT_MARGIN if margin is None else margin
@@ -182,6 +188,12 @@ def unstable_bt(sys, order=None, *, tol=None, method="bt", margin=None) -> Reduc
         Bad `order`/`tol`/`method`, or an order below the number of unstable poles.
     numpy.linalg.LinAlgError
         The decoupling is hopelessly ill-conditioned (see :func:`additive_decomposition`).
+
+    Warns
+    -----
+    LinAlgWarning
+        An ill-conditioned decoupling (``info['decoupling_cond']`` > 1e8): stable
+        and unstable poles are close and the parts nearly cancel.
     """
     s = as_statespace(sys)
     if method not in _METHODS:
