@@ -17,11 +17,16 @@ use super::francis::small_number;
 use super::hessenberg::hessenberg;
 use super::reflector::householder_in_place;
 use super::swap::swap_blocks;
+use super::update::apply_outside;
 use crate::error::Result;
 use crate::schur::blocks::eigenvalues;
 use faer::linalg::matmul::matmul;
 use faer::prelude::{Reborrow, ReborrowMut};
 use faer::{c64, Accum, Mat, MatMut, MatRef, Par};
+
+/// Windows at least this large are reduced by the multishift QR itself; smaller
+/// ones by the double-shift QR (measured faster for the 96×96 windows of n = 1000–2000).
+const RECURSIVE_MIN: usize = 150;
 
 /// Size (1 or 2) of the diagonal block of the quasi-triangular `t` that ends at row `end − 1`.
 fn block_ending_at(t: MatRef<'_, f64>, end: usize) -> usize {
@@ -48,7 +53,7 @@ fn block_starting_at(t: MatRef<'_, f64>, k: usize) -> usize {
 /// the eigenvalues of the undeflated part of the window (suggested shifts).
 pub(super) fn aggressive_early_deflation(
     mut h: MatMut<'_, f64>,
-    mut z: MatMut<'_, f64>,
+    z: MatMut<'_, f64>,
     ilo: usize,
     ihi: usize,
     nw: usize,
@@ -59,7 +64,11 @@ pub(super) fn aggressive_early_deflation(
     let spike = if kw > ilo { h[(kw, kw - 1)] } else { 0.0 };
     let mut t = h.rb().submatrix(kw, kw, nw, nw).to_owned();
     let mut v = Mat::<f64>::identity(nw, nw);
-    super::hessenberg_qr(t.as_mut(), v.as_mut(), par)?;
+    if nw < RECURSIVE_MIN {
+        super::francis::francis_qr(t.as_mut(), v.as_mut())?;
+    } else {
+        super::hessenberg_qr(t.as_mut(), v.as_mut(), Par::Seq)?;
+    }
 
     let smlnum = small_number(n);
     let ulp = f64::EPSILON;
@@ -106,7 +115,7 @@ pub(super) fn aggressive_early_deflation(
         let x: Vec<f64> = (0..nu).map(|c| spike * v[(0, c)]).collect();
         beta = reflect_spike(t.as_mut(), v.as_mut(), &x, nu);
         if nu > 2 {
-            let (h11, q11) = hessenberg(t.as_ref().submatrix(0, 0, nu, nu), par);
+            let (h11, q11) = hessenberg(t.as_ref().submatrix(0, 0, nu, nu), Par::Seq);
             t.as_mut().submatrix_mut(0, 0, nu, nu).copy_from(&h11);
             if nu < nw {
                 let right = t.as_ref().submatrix(0, nu, nu, nw - nu).to_owned();
@@ -116,7 +125,7 @@ pub(super) fn aggressive_early_deflation(
                     q11.transpose(),
                     &right,
                     1.0,
-                    par,
+                    Par::Seq,
                 );
             }
             let vc = v.as_ref().subcols(0, nu).to_owned();
@@ -126,7 +135,7 @@ pub(super) fn aggressive_early_deflation(
                 &vc,
                 &q11,
                 1.0,
-                par,
+                Par::Seq,
             );
         }
     }
@@ -137,37 +146,7 @@ pub(super) fn aggressive_early_deflation(
             h[(i, kw - 1)] = 0.0;
         }
     }
-    if kw > 0 {
-        let above = h.rb().submatrix(0, kw, kw, nw).to_owned();
-        matmul(
-            h.rb_mut().submatrix_mut(0, kw, kw, nw),
-            Accum::Replace,
-            &above,
-            &v,
-            1.0,
-            par,
-        );
-    }
-    if ihi < n {
-        let right = h.rb().submatrix(kw, ihi, nw, n - ihi).to_owned();
-        matmul(
-            h.rb_mut().submatrix_mut(kw, ihi, nw, n - ihi),
-            Accum::Replace,
-            v.transpose(),
-            &right,
-            1.0,
-            par,
-        );
-    }
-    let zc = z.rb().subcols(kw, nw).to_owned();
-    matmul(
-        z.rb_mut().subcols_mut(kw, nw),
-        Accum::Replace,
-        &zc,
-        &v,
-        1.0,
-        par,
-    );
+    apply_outside(h, z, v.as_ref(), kw, false, par);
     Ok((nw - nu, shifts))
 }
 

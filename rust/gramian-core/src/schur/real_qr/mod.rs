@@ -15,6 +15,7 @@
 //! | [`hessenberg_qr`] | `dlaqr0` |
 //! | [`aed::aggressive_early_deflation`] | `dlaqr3` |
 //! | [`sweep::multishift_sweep`] | `dlaqr5` |
+//! | [`update::Update`] | the `dgemm` calls of `dlaqr5` / `dlaqr3` |
 //! | [`swap::swap_blocks`] | `dlaexc` |
 //! | [`francis::francis_qr`] | `dlahqr` |
 //! | [`hessenberg::hessenberg`] | `dgehrd` + `dorghr` |
@@ -26,12 +27,12 @@ pub(in crate::schur) mod hessenberg;
 mod reflector;
 mod swap;
 mod sweep;
+mod update;
 
 use super::blocks::standardize_all;
 use crate::error::{GramianError, Result};
-use faer::linalg::matmul::matmul;
 use faer::prelude::{Reborrow, ReborrowMut};
-use faer::{c64, Accum, Mat, MatMut, MatRef, Par};
+use faer::{c64, Mat, MatMut, MatRef, Par};
 use francis::{deflation_start, exceptional_shifts, small_number};
 use reflector::ShiftPair;
 
@@ -65,7 +66,14 @@ pub(super) fn real_schur_impl(a: MatRef<'_, f64>, par: Par) -> Result<(Mat<f64>,
             par,
         )
     };
-    hessenberg_qr(t.as_mut(), z.as_mut(), qr_parallelism(a.nrows(), par))?;
+    let qr_par = qr_parallelism(a.nrows(), par);
+    if qr_par.degree() > 1 {
+        // On a worker thread of the pool, the many small joins of the QR phase
+        // are cheap (from outside, each one would be sent to the pool and waited for).
+        rayon::scope(|_| hessenberg_qr(t.as_mut(), z.as_mut(), qr_par))?;
+    } else {
+        hessenberg_qr(t.as_mut(), z.as_mut(), qr_par)?;
+    }
     standardize_all(t.as_mut(), z.as_mut());
     if s != 1.0 {
         t *= faer::Scale(1.0 / s);
@@ -100,9 +108,8 @@ fn shifts_and_window(nh: usize) -> (usize, usize) {
     (ns, nw.min((nh - 1) / 3))
 }
 
-/// Parallelism of the QR phase: its products are thin (window size × n), and below
-/// [`QR_PARALLEL_MIN`] a second thread costs more in synchronization than it saves
-/// (measured: n = 1000, 0.74 s sequential against 0.79 s on two threads).
+/// Parallelism of the QR phase: below [`QR_PARALLEL_MIN`] its windows are too
+/// small for a second thread to pay off.
 fn qr_parallelism(n: usize, par: Par) -> Par {
     if n < QR_PARALLEL_MIN {
         Par::Seq
@@ -111,8 +118,9 @@ fn qr_parallelism(n: usize, par: Par) -> Par {
     }
 }
 
-/// Size from which the QR phase runs its window updates on several threads.
-const QR_PARALLEL_MIN: usize = 1500;
+/// Size from which the QR phase shares its window updates between threads
+/// (measured: n = 500, 0.085 s on two threads against 0.105 s sequential).
+const QR_PARALLEL_MIN: usize = 300;
 
 /// Reduces the upper Hessenberg `h` to real Schur form in place (`h ← Qᵀ h Q`,
 /// `z ← z Q`); 2×2 blocks are standardized and deflated entries exactly zero.
@@ -170,47 +178,17 @@ pub(super) fn hessenberg_qr(
 /// on a copy, then applies its orthogonal factor to the rest of `h` and to `z`.
 fn finish_small_block(
     mut h: MatMut<'_, f64>,
-    mut z: MatMut<'_, f64>,
+    z: MatMut<'_, f64>,
     ilo: usize,
     ihi: usize,
     par: Par,
 ) -> Result<()> {
-    let (n, m) = (h.nrows(), ihi - ilo);
+    let m = ihi - ilo;
     let mut w = h.rb().submatrix(ilo, ilo, m, m).to_owned();
     let mut u = Mat::<f64>::identity(m, m);
     francis::francis_qr(w.as_mut(), u.as_mut())?;
     h.rb_mut().submatrix_mut(ilo, ilo, m, m).copy_from(&w);
-    if ilo > 0 {
-        let above = h.rb().submatrix(0, ilo, ilo, m).to_owned();
-        matmul(
-            h.rb_mut().submatrix_mut(0, ilo, ilo, m),
-            Accum::Replace,
-            &above,
-            &u,
-            1.0,
-            par,
-        );
-    }
-    if ihi < n {
-        let right = h.rb().submatrix(ilo, ihi, m, n - ihi).to_owned();
-        matmul(
-            h.rb_mut().submatrix_mut(ilo, ihi, m, n - ihi),
-            Accum::Replace,
-            u.transpose(),
-            &right,
-            1.0,
-            par,
-        );
-    }
-    let zc = z.rb().subcols(ilo, m).to_owned();
-    matmul(
-        z.rb_mut().subcols_mut(ilo, m),
-        Accum::Replace,
-        &zc,
-        &u,
-        1.0,
-        par,
-    );
+    update::apply_outside(h, z, u.as_ref(), ilo, false, par);
     Ok(())
 }
 

@@ -102,8 +102,10 @@ pub(super) fn householder_in_place(x: &mut [f64]) -> (f64, f64) {
     }
     let scale = big.max(alpha.abs());
     let a = alpha / scale;
-    let xnorm = x[1..].iter().fold(0.0f64, |s, e| s.hypot(e / scale));
-    let r = a.hypot(xnorm);
+    // Every scaled entry is at most 1 in magnitude: no overflow, and an
+    // underflowing square is negligible against the largest one (1).
+    let xnorm2: f64 = x[1..].iter().map(|e| (e / scale) * (e / scale)).sum();
+    let r = (a * a + xnorm2).sqrt();
     let b = if a >= 0.0 { -r } else { r };
     let inv = 1.0 / (a - b);
     for e in x[1..].iter_mut() {

@@ -10,9 +10,8 @@
 
 use super::francis::{small_number, standardize_block};
 use super::reflector::householder_in_place;
-use faer::linalg::matmul::matmul;
-use faer::prelude::{Reborrow, ReborrowMut};
-use faer::{Accum, MatMut, MatRef, Par};
+use faer::prelude::ReborrowMut;
+use faer::MatMut;
 
 /// Swaps the `p×p` block at `t[j.., j..]` with the `q×q` block after it
 /// (`p, q ∈ {1, 2}`), applying the orthogonal similarity to all of the square
@@ -86,29 +85,10 @@ pub(super) fn swap_blocks(
         }
     }
     // Apply Q to the rest of t and to v.
-    let qflat: Vec<f64> = qc
-        .iter()
-        .take(m)
-        .flat_map(|col| col[..m].iter().copied())
-        .collect();
-    let qmat = MatRef::from_column_major_slice(&qflat, m, m);
-    let right_multiply = |mut mm: MatMut<'_, f64>| {
-        let old = mm.rb().to_owned();
-        matmul(mm.rb_mut(), Accum::Replace, &old, qmat, 1.0, Par::Seq);
-    };
-    right_multiply(t.rb_mut().submatrix_mut(0, j, j, m));
-    right_multiply(v.rb_mut().subcols_mut(j, m));
+    right_multiply(t.rb_mut().submatrix_mut(0, j, j, m), &qc, m);
+    right_multiply(v.rb_mut().subcols_mut(j, m), &qc, m);
     if j + m < nt {
-        let mut rows = t.rb_mut().submatrix_mut(j, j + m, m, nt - j - m);
-        let old = rows.rb().to_owned();
-        matmul(
-            rows.rb_mut(),
-            Accum::Replace,
-            qmat.transpose(),
-            &old,
-            1.0,
-            Par::Seq,
-        );
+        left_multiply_transposed(t.rb_mut().submatrix_mut(j, j + m, m, nt - j - m), &qc, m);
     }
     for r in 0..m {
         for c in 0..m {
@@ -122,6 +102,32 @@ pub(super) fn swap_blocks(
         standardize_block(t.rb_mut(), v.rb_mut(), j + q);
     }
     true
+}
+
+/// `M ← M Q` for the `m×m` orthogonal `Q` with columns `qc[..m]` (`M` has `m` columns).
+fn right_multiply(mut mm: MatMut<'_, f64>, qc: &[[f64; 4]; 4], m: usize) {
+    for i in 0..mm.nrows() {
+        let mut x = [0.0f64; 4];
+        for (k, xk) in x.iter_mut().enumerate().take(m) {
+            *xk = mm[(i, k)];
+        }
+        for (c, q) in qc.iter().enumerate().take(m) {
+            mm[(i, c)] = (0..m).map(|k| x[k] * q[k]).sum();
+        }
+    }
+}
+
+/// `M ← Qᵀ M` for the `m×m` orthogonal `Q` with columns `qc[..m]` (`M` has `m` rows).
+fn left_multiply_transposed(mut mm: MatMut<'_, f64>, qc: &[[f64; 4]; 4], m: usize) {
+    for col in 0..mm.ncols() {
+        let mut x = [0.0f64; 4];
+        for (k, xk) in x.iter_mut().enumerate().take(m) {
+            *xk = mm[(k, col)];
+        }
+        for (r, q) in qc.iter().enumerate().take(m) {
+            mm[(r, col)] = (0..m).map(|k| q[k] * x[k]).sum();
+        }
+    }
 }
 
 /// Householder vector for `x[l..m]`: `(I − τ h hᵀ) x = β e_l` with `h[l] = 1`.

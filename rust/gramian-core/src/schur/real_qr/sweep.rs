@@ -6,24 +6,27 @@
 //! The chase proceeds in windows: inside a window the reflectors update only
 //! the window of `H`, and their product `U` is accumulated; the rows to the
 //! right of the window, the columns above it and `Z` are then updated with three
-//! level-3 products (`Uᵀ H₁₂`, `H₀₁ U`, `Z U`).
+//! level-3 products (`Uᵀ H₁₂`, `H₀₁ U`, `Z U`, see [`super::update`]). On two or
+//! more threads these products overlap the chase in the next window (which
+//! LAPACK does not do): the chase is sequential, and the thread running it joins
+//! the products when done.
 //!
 //! | here | LAPACK |
 //! | --- | --- |
 //! | [`multishift_sweep`] | `dlaqr5` (`kacc22 = 1`, no vigilant deflation) |
 
 use super::reflector::{shift_column, Reflector, ShiftPair};
-use faer::linalg::matmul::matmul;
+use super::update::{apply_outside, Update};
 use faer::prelude::{Reborrow, ReborrowMut};
-use faer::{Accum, Mat, MatMut, MatRef, Par};
-use std::ops::Range;
-
-/// Number of column panels in the structured window update.
-const PANELS: usize = 8;
+use faer::{Mat, MatMut, Par};
 
 /// Chases one bulge per shift pair through the unreduced active block
 /// `h[ilo..ihi, ilo..ihi]` (`ihi − ilo ≥ 3`). `h` is the full `n×n` Hessenberg
 /// matrix (every row and column it owns is updated: `h ← Qᵀ h Q`) and `z ← z Q`.
+///
+/// The off-window update of one window runs concurrently with the chase in the
+/// next one: the chase only needs the part of the previous row panel that lies
+/// inside its own window, which is updated first.
 pub(super) fn multishift_sweep(
     mut h: MatMut<'_, f64>,
     mut z: MatMut<'_, f64>,
@@ -36,12 +39,15 @@ pub(super) fn multishift_sweep(
     if nb == 0 || ihi < ilo + 3 {
         return;
     }
+    let n = h.ncols();
     // In step `s`, bulge `m` sits at position `k = ilo + s − 3m` (reflector on
     // rows k..k+3); it exists for ilo ≤ k ≤ ihi − 2.
     let last_step = (ihi - 2 - ilo) + 3 * (nb - 1);
     // Steps per window: the chain moves 5·(its bulge count) rows per window
     // (measured a little faster than the flop-optimal 3 for full U).
     let steps_per_window = (5 * nb).max(12);
+    // The previous window's transformation and first row, not yet applied outside it.
+    let mut pending: Option<(Mat<f64>, usize)> = None;
     let mut s0 = 0;
     while s0 <= last_step {
         let s1 = (s0 + steps_per_window).min(last_step + 1);
@@ -50,136 +56,92 @@ pub(super) fn multishift_sweep(
         let w1 = (ilo + s1 - 1 + 4).min(ihi);
         let w = w1 - w0;
         let mut u = Mat::<f64>::identity(w, w);
-        for s in s0..s1 {
-            for (m, &shift) in shifts.iter().enumerate() {
-                let Some(k) = (ilo + s).checked_sub(3 * m) else {
-                    break;
-                };
-                if k < ilo {
-                    break;
+        let chase = |window: MatMut<'_, f64>, u: MatMut<'_, f64>| {
+            chase_window(window, u, ilo, ihi, w0, s0..s1, shifts)
+        };
+        match &pending {
+            None => chase(h.rb_mut().submatrix_mut(w0, w0, w, w), u.as_mut()),
+            Some((pu, p0)) => {
+                let (p0, p1) = (*p0, *p0 + pu.ncols());
+                // The part of the previous row panel inside this window, first.
+                if w1 > p1 {
+                    let mut upd = Update::new(pu.as_ref(), true);
+                    upd.left(h.rb_mut().submatrix_mut(p0, p1, p1 - p0, w1 - p1));
+                    upd.run(Par::Seq);
                 }
-                if k + 2 > ihi {
-                    continue;
+                let (left, right) = h.rb_mut().split_at_col_mut(w1);
+                let (above, below) = left.split_at_row_mut(w0);
+                let mut upd = Update::new(pu.as_ref(), true);
+                if w1 < n {
+                    upd.left(right.subrows_mut(p0, p1 - p0));
                 }
-                bulge_step(h.rb_mut(), u.as_mut(), ilo, ihi, k, w0, w1, shift);
+                if p0 > 0 {
+                    upd.right(above.submatrix_mut(0, p0, p0, p1 - p0));
+                }
+                upd.right(z.rb_mut().subcols_mut(p0, p1 - p0));
+                let window = below.submatrix_mut(0, w0, w, w);
+                upd.run_with(par, || chase(window, u.as_mut()));
             }
         }
-        apply_window(h.rb_mut(), z.rb_mut(), u.as_ref(), w0, par);
+        pending = Some((u, w0));
         s0 = s1;
     }
-}
-
-/// Column panels of `u` (`(columns, rows)`), with the row range that holds the
-/// nonzeros of the panel. `u` is banded, so skipping the zero corners saves
-/// a good part of the flops of the window updates.
-fn panels(u: MatRef<'_, f64>) -> Vec<(Range<usize>, Range<usize>)> {
-    let w = u.ncols();
-    let width = w.div_ceil(PANELS).max(1);
-    (0..w)
-        .step_by(width)
-        .map(|c0| {
-            let cols = c0..(c0 + width).min(w);
-            let (mut top, mut bot) = (w, 0);
-            for j in cols.clone() {
-                let col = u.col(j);
-                if let Some(first) = (0..w).find(|&i| col[i] != 0.0) {
-                    let last = (0..w).rev().find(|&i| col[i] != 0.0).unwrap_or(first);
-                    top = top.min(first);
-                    bot = bot.max(last + 1);
-                }
-            }
-            (cols, top.min(bot)..bot)
-        })
-        .collect()
-}
-
-/// Applies the window transformation `u` (acting on rows/columns `w0..w0+w`) to
-/// the rest of `h` (`H₁₂ ← Uᵀ H₁₂` to the right, `H₀₁ ← H₀₁ U` above) and to `z`.
-///
-/// The updates touch disjoint memory; with more than one thread the two halves of
-/// the work (H's parts, and Z) run concurrently, each product sequential: these
-/// products are too thin for a parallel matmul to pay off.
-fn apply_window(
-    h: MatMut<'_, f64>,
-    mut z: MatMut<'_, f64>,
-    u: MatRef<'_, f64>,
-    w0: usize,
-    par: Par,
-) {
-    let (n, w) = (h.ncols(), u.ncols());
-    let w1 = w0 + w;
-    let panels = panels(u);
-    let (mut h_above, mut h_window) = h.split_at_row_mut(w0);
-    let mut update_h = |par: Par| {
-        if w1 < n {
-            let right = h_window.rb().submatrix(0, w1, w, n - w1).to_owned();
-            for (cols, rows) in &panels {
-                let dst = h_window
-                    .rb_mut()
-                    .submatrix_mut(cols.start, w1, cols.len(), n - w1);
-                let lhs = u
-                    .submatrix(rows.start, cols.start, rows.len(), cols.len())
-                    .transpose();
-                matmul(
-                    dst,
-                    Accum::Replace,
-                    lhs,
-                    right.as_ref().subrows(rows.start, rows.len()),
-                    1.0,
-                    par,
-                );
-            }
-        }
-        if w0 > 0 {
-            right_multiply(h_above.rb_mut().subcols_mut(w0, w), u, &panels, par);
-        }
-    };
-    let mut update_z = |par: Par| right_multiply(z.rb_mut().subcols_mut(w0, w), u, &panels, par);
-    if par.degree() > 1 {
-        rayon::join(|| update_h(Par::Seq), || update_z(Par::Seq));
-    } else {
-        update_h(par);
-        update_z(par);
+    if let Some((pu, p0)) = pending {
+        apply_outside(h, z, pu.as_ref(), p0, true, par);
     }
 }
 
-/// `M ← M U` for the window transformation `u`, panel by panel.
-fn right_multiply(
-    mut m: MatMut<'_, f64>,
-    u: MatRef<'_, f64>,
-    panels: &[(Range<usize>, Range<usize>)],
-    par: Par,
-) {
-    let old = m.rb().to_owned();
-    for (cols, rows) in panels {
-        let rhs = u.submatrix(rows.start, cols.start, rows.len(), cols.len());
-        let dst = m.rb_mut().subcols_mut(cols.start, cols.len());
-        matmul(
-            dst,
-            Accum::Replace,
-            old.as_ref().subcols(rows.start, rows.len()),
-            rhs,
-            1.0,
-            par,
-        );
-    }
-}
-
-/// Moves the bulge at position `k` one step down (or introduces it if `k == ilo`),
-/// updating `h` inside the window `w0..w1` only and accumulating into `u`.
-#[allow(clippy::too_many_arguments)]
-fn bulge_step(
-    mut h: MatMut<'_, f64>,
+/// Runs steps `steps` of the chase inside the window `h[w0..w0+w, w0..w0+w]`
+/// (`window`), accumulating the reflectors into `u` (`w×w`, starting as `I`).
+fn chase_window(
+    mut window: MatMut<'_, f64>,
     mut u: MatMut<'_, f64>,
     ilo: usize,
     ihi: usize,
-    k: usize,
     w0: usize,
-    w1: usize,
-    shift: ShiftPair,
+    steps: std::ops::Range<usize>,
+    shifts: &[ShiftPair],
 ) {
+    let w = window.ncols();
+    // rows[j]: the rows of u that may be nonzero in column j (u is I times the
+    // reflectors applied so far; a reflector on columns kr..kr+3 makes their
+    // row ranges the union of theirs).
+    let mut rows: Vec<(usize, usize)> = (0..w).map(|j| (j, j + 1)).collect();
+    for s in steps {
+        for (m, &shift) in shifts.iter().enumerate() {
+            let Some(k) = (ilo + s).checked_sub(3 * m) else {
+                break;
+            };
+            if k < ilo {
+                break;
+            }
+            if k + 2 > ihi {
+                continue;
+            }
+            let kr = k - w0;
+            let r = bulge_step(window.rb_mut(), kr, k == ilo, ihi - w0, shift);
+            let cols = &mut rows[kr..kr + r.len];
+            let lo = cols.iter().map(|r| r.0).min().unwrap_or(kr);
+            let hi = cols.iter().map(|r| r.1).max().unwrap_or(kr + 1);
+            cols.fill((lo, hi));
+            r.apply_right(u.rb_mut(), kr, lo..hi);
+        }
+    }
+}
+
+/// Moves the bulge at position `k` of the window `h` one step down (or
+/// introduces it if `first`), updating `h` only; `ihi` is the end of the active
+/// block (window coordinates, `≥ h.ncols()`). Returns the reflector.
+fn bulge_step(
+    mut h: MatMut<'_, f64>,
+    k: usize,
+    first: bool,
+    ihi: usize,
+    shift: ShiftPair,
+) -> Reflector {
+    let w = h.ncols();
     let len = (ihi - k).min(3);
-    let r = if k == ilo {
+    let r = if first {
         Reflector::new(shift_column(h.rb(), k, shift), len)
     } else {
         let x2 = if len == 3 { h[(k + 2, k - 1)] } else { 0.0 };
@@ -191,10 +153,9 @@ fn bulge_step(
         }
         r
     };
-    r.apply_left(h.rb_mut(), k, k..w1);
-    r.apply_right(h.rb_mut(), k, w0..(k + 4).min(ihi));
-    let nu = u.nrows();
-    r.apply_right(u.rb_mut(), k - w0, 0..nu);
+    r.apply_left(h.rb_mut(), k, k..w);
+    r.apply_right(h.rb_mut(), k, 0..(k + 4).min(ihi));
+    r
 }
 
 #[cfg(test)]
