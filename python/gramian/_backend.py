@@ -12,6 +12,8 @@ _REPLACED = {
     "solve_continuous_lyapunov": "solve_continuous_lyapunov",
     "solve_lyapunov": "solve_continuous_lyapunov",
     "solve_discrete_lyapunov": "solve_discrete_lyapunov",
+    "solve_continuous_are": "solve_continuous_are",
+    "solve_discrete_are": "solve_discrete_are",
 }
 
 

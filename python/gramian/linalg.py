@@ -12,6 +12,10 @@ Conventions (as in scipy):
 - ``schur(a)``: ``A = Z T Zᴴ``
 - ``lyapunov_factor(a, b)``: ``X = L Lᵀ`` with ``A X + X Aᵀ + B Bᵀ = 0``
   (no scipy twin; note the sign of the right-hand side)
+- ``solve_continuous_are(a, b, q, r, e, s)``:
+  ``Aᴴ X E + Eᴴ X A − (Eᴴ X B + S) R⁻¹ (Bᴴ X E + Sᴴ) + Q = 0``
+- ``solve_discrete_are(a, b, q, r, e, s)``:
+  ``Aᴴ X A − Eᴴ X E − (Aᴴ X B + S)(R + Bᴴ X B)⁻¹(Bᴴ X A + Sᴴ) + Q = 0``
 """
 
 from __future__ import annotations
@@ -33,6 +37,8 @@ __all__ = [
     "solve_lyapunov",
     "solve_discrete_lyapunov",
     "lyapunov_factor",
+    "solve_continuous_are",
+    "solve_discrete_are",
     "scipy_backend",
 ]
 
@@ -371,3 +377,143 @@ def lyapunov_factor(a, b, *, discrete=False):
     if b1.shape[0] != n:
         raise ValueError(f"b must have {n} rows to match a, got shape {b1.shape}")
     return _core.lyapunov_factor(a1, b1, bool(discrete))
+
+
+# ------------------------------------------------------------------ Riccati
+
+
+def _are_validate(a, b, q, r, e, s, continuous: bool):
+    """scipy's ``_are_validate_args``: same checks, same messages."""
+    a1, b1, q1, r1 = (as_matrix(x, name) for x, name in ((a, "a"), (b, "b"), (q, "q"), (r, "r")))
+    for name, mat in (("a", a1), ("q", q1), ("r", r1)):
+        if mat.shape[0] != mat.shape[1]:
+            raise ValueError(f"Matrix {name} should be square.")
+    m, n = b1.shape
+    if m != a1.shape[0]:
+        raise ValueError("Matrix a and b should have the same number of rows.")
+    if m != q1.shape[0]:
+        raise ValueError("Matrix a and q should have the same shape.")
+    if n != r1.shape[0]:
+        raise ValueError("Matrix b and r should have the same number of cols.")
+    for name, mat in (("q", q1), ("r", r1)):
+        if mat.size and np.linalg.norm(mat - mat.conj().T, 1) > np.spacing(np.linalg.norm(mat, 1)) * 100:
+            raise ValueError(f"Matrix {name} should be symmetric/hermitian.")
+    if continuous and n:
+        _require_nonsingular(r1, "r")
+    e1 = s1 = None
+    if e is not None:
+        e1 = as_matrix(e, "e")
+        if e1.shape[0] != e1.shape[1]:
+            raise ValueError("Matrix e should be square.")
+        if m != e1.shape[0]:
+            raise ValueError("Matrix a and e should have the same shape.")
+        if m:
+            _require_nonsingular(e1, "e")
+    if s is not None:
+        s1 = as_matrix(s, "s")
+        if s1.shape != b1.shape:
+            raise ValueError("Matrix b and s should have the same shape.")
+    return a1, b1, q1, r1, e1, s1
+
+
+def _require_nonsingular(mat: np.ndarray, name: str) -> None:
+    min_sv = np.linalg.svd(mat, compute_uv=False)[-1]
+    if min_sv == 0.0 or min_sv < np.spacing(1.0) * np.linalg.norm(mat, 1):
+        raise ValueError(f"Matrix {name} is numerically singular.")
+
+
+def _solve_are(kernels, a, b, q, r, e, s, balanced, continuous):
+    arrays = _are_validate(a, b, q, r, e, s, continuous)
+    present = [x for x in arrays if x is not None]
+    if _is_complex(*present):
+        kernel = kernels[1]
+        arrays = tuple(None if x is None else x.astype(np.complex128, copy=False) for x in arrays)
+    else:
+        kernel = kernels[0]
+    x, _rcond, _res_schur, _res, _refined = kernel(*arrays, bool(balanced))
+    return x
+
+
+def solve_continuous_are(a, b, q, r, e=None, s=None, balanced=True):
+    """Solve the continuous-time algebraic Riccati equation (scipy.linalg compatible).
+
+    ``Aᴴ X E + Eᴴ X A − (Eᴴ X B + S) R⁻¹ (Bᴴ X E + Sᴴ) + Q = 0`` for the
+    stabilizing solution (``E = I`` and ``S = 0`` when omitted).
+
+    Laub's Schur method on the Hamiltonian matrix of the equation reduced to
+    ``E = I``, ``S = 0`` (explicit, condition-checked ``E⁻¹`` and ``R⁻¹``),
+    followed by one Newton–Kleinman step on the original equation, kept when it
+    lowers the residual. Complex equations are solved through their real
+    embedding.
+
+    Parameters
+    ----------
+    a : (M, M) array_like
+    b : (M, N) array_like
+    q : (M, M) array_like, symmetric / Hermitian
+    r : (N, N) array_like, symmetric / Hermitian, nonsingular
+    e : (M, M) array_like, optional
+        Nonsingular.
+    s : (M, N) array_like, optional
+    balanced : bool, optional
+        Scale the Hamiltonian by ``diag(D, D⁻¹)`` (powers of two, structure
+        preserving) before the eigenvalue computation (default True).
+
+    Returns
+    -------
+    x : (M, M) ndarray
+        The stabilizing solution (symmetric / Hermitian).
+
+    Raises
+    ------
+    ValueError
+        For inputs that scipy rejects (shapes, non-symmetric `q` or `r`, singular
+        `r` or `e`, infs or NaNs).
+    SingularEquationError
+        A :class:`numpy.linalg.LinAlgError`: when no stabilizing solution exists
+        (Hamiltonian eigenvalues on or too close to the imaginary axis, for
+        example an uncontrollable unstable mode) or it cannot be computed
+        accurately.
+    """
+    kernels = (_core.solve_continuous_are_real, _core.solve_continuous_are_complex)
+    return _solve_are(kernels, a, b, q, r, e, s, balanced, continuous=True)
+
+
+def solve_discrete_are(a, b, q, r, e=None, s=None, balanced=True):
+    """Solve the discrete-time algebraic Riccati equation (scipy.linalg compatible).
+
+    ``Aᴴ X A − Eᴴ X E − (Aᴴ X B + S)(R + Bᴴ X B)⁻¹(Bᴴ X A + Sᴴ) + Q = 0`` for
+    the stabilizing solution (``E = I`` and ``S = 0`` when omitted).
+
+    Schur method on a Cayley transform of the symplectic pencil (no QZ and no
+    inverse of `A`: singular `A` is fine), followed by one Newton (Hewer) step
+    on the original equation, kept when it lowers the residual.
+
+    Parameters
+    ----------
+    a : (M, M) array_like
+    b : (M, N) array_like
+    q : (M, M) array_like, symmetric / Hermitian
+    r : (N, N) array_like, symmetric / Hermitian, nonsingular
+    e : (M, M) array_like, optional
+        Nonsingular.
+    s : (M, N) array_like, optional
+    balanced : bool, optional
+        Structure-preserving diagonal scaling of the pencil (default True).
+
+    Returns
+    -------
+    x : (M, M) ndarray
+        The stabilizing solution (symmetric / Hermitian).
+
+    Raises
+    ------
+    ValueError
+        For inputs that scipy rejects.
+    SingularEquationError
+        A :class:`numpy.linalg.LinAlgError`: when no stabilizing solution exists
+        (pencil eigenvalues on or too close to the unit circle), or `r` is
+        numerically singular (not supported, unlike scipy).
+    """
+    kernels = (_core.solve_discrete_are_real, _core.solve_discrete_are_complex)
+    return _solve_are(kernels, a, b, q, r, e, s, balanced, continuous=False)

@@ -10,6 +10,7 @@ pub mod frequency;
 pub mod hammarling;
 pub mod lyapunov;
 pub mod norms;
+pub mod riccati;
 pub mod schur;
 pub mod sylvester;
 

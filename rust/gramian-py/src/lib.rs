@@ -5,6 +5,7 @@ mod balance;
 mod convert;
 mod errors;
 mod linalg;
+mod riccati;
 mod systems;
 
 use pyo3::prelude::*;
@@ -13,6 +14,7 @@ use pyo3::prelude::*;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     linalg::register(m)?;
+    riccati::register(m)?;
     systems::register(m)?;
     balance::register(m)
 }
