@@ -494,7 +494,9 @@ def solve_discrete_are(a, b, q, r, e=None, s=None, balanced=True):
     a : (M, M) array_like
     b : (M, N) array_like
     q : (M, M) array_like, symmetric / Hermitian
-    r : (N, N) array_like, symmetric / Hermitian, nonsingular
+    r : (N, N) array_like, symmetric / Hermitian
+        May be singular (then the equation is solved for ``X − ρ I`` with a
+        nonsingular ``R + ρ BᴴB`` and the shifted data).
     e : (M, M) array_like, optional
         Nonsingular.
     s : (M, N) array_like, optional
@@ -512,8 +514,8 @@ def solve_discrete_are(a, b, q, r, e=None, s=None, balanced=True):
         For inputs that scipy rejects.
     SingularEquationError
         A :class:`numpy.linalg.LinAlgError`: when no stabilizing solution exists
-        (pencil eigenvalues on or too close to the unit circle), or `r` is
-        numerically singular (not supported, unlike scipy).
+        (pencil eigenvalues on or too close to the unit circle), or when
+        ``R + Bᴴ X B`` is singular.
     """
     kernels = (_core.solve_discrete_are_real, _core.solve_discrete_are_complex)
     return _solve_are(kernels, a, b, q, r, e, s, balanced, continuous=False)

@@ -28,10 +28,12 @@ mod subspace;
 
 pub use complex::{solve_continuous_are_complex, solve_discrete_are_complex, ComplexProblem};
 
-use crate::error::{require_shape, require_square, Result};
+use crate::error::{require_shape, require_square, GramianError, Result};
 use crate::sylvester::require_finite;
 use faer::{Mat, MatRef, Par};
+use newton::Residual;
 use standard::factor_checked;
+use subspace::Subspace;
 
 /// Data of a (real) Riccati equation; see the module documentation.
 #[derive(Clone, Copy, Debug)]
@@ -93,6 +95,12 @@ impl Problem<'_> {
 /// Below this relative residual the Schur solution is at roundoff level and the
 /// Newton step is skipped (it cannot improve it measurably).
 const ROUNDOFF: f64 = 64.0 * f64::EPSILON;
+/// Newton steps continue (up to [`MAX_STEPS`]) only while the residual is above
+/// this level and each step at least halves it: one step usually reaches it from
+/// a Schur solution (quadratic convergence); more are needed when the Schur
+/// method itself was inaccurate (large `‖G‖ ‖Q‖`, ill-conditioned `U₁`).
+const CONVERGED: f64 = 1e-12;
+const MAX_STEPS: usize = 10;
 
 fn empty<T>() -> AreSolution<T>
 where
@@ -105,6 +113,44 @@ where
         residual: 0.0,
         refined: false,
     }
+}
+
+/// Newton refinement of the Schur solution `sub`: `residual(X)` evaluates the
+/// original equation, `step(X, F)` returns the correction. A step is kept only
+/// if it lowers the residual; a failing residual or step ends the refinement.
+fn refine(
+    sub: Subspace,
+    residual: impl Fn(MatRef<'_, f64>) -> Result<Residual>,
+    step: impl Fn(&Residual) -> Result<Mat<f64>>,
+) -> Result<AreSolution<f64>> {
+    let mut res = residual(sub.x.as_ref())?;
+    let mut out = AreSolution {
+        residual_schur: res.relative,
+        residual: res.relative,
+        x: sub.x,
+        rcond: sub.rcond,
+        refined: false,
+    };
+    if res.relative <= ROUNDOFF {
+        return Ok(out);
+    }
+    for _ in 0..MAX_STEPS {
+        let Ok(delta) = step(&res) else { break };
+        let x1 = &out.x + &delta;
+        let Ok(res1) = residual(x1.as_ref()) else {
+            break;
+        };
+        if !(res1.relative < res.relative) {
+            break;
+        }
+        let enough = res1.relative <= CONVERGED || res1.relative > 0.5 * res.relative;
+        (out.x, out.residual, out.refined) = (x1, res1.relative, true);
+        res = res1;
+        if enough {
+            break;
+        }
+    }
+    Ok(out)
 }
 
 /// Solves the continuous-time algebraic Riccati equation (see the module
@@ -125,24 +171,11 @@ pub fn solve_continuous_are(p: &Problem<'_>, balanced: bool, par: Par) -> Result
         Some(e) => Some(factor_checked(e, "E")?),
         None => None,
     };
-    let res = newton::continuous_residual(p, &r_lu, sub.x.as_ref(), par);
-    let mut out = AreSolution {
-        residual_schur: res.relative,
-        residual: res.relative,
-        x: sub.x,
-        rcond: sub.rcond,
-        refined: false,
-    };
-    if res.relative > ROUNDOFF {
-        if let Ok(delta) = newton::continuous_step(p, e_lu.as_ref(), &res, par) {
-            let x1 = &out.x + &delta;
-            let res1 = newton::continuous_residual(p, &r_lu, x1.as_ref(), par);
-            if res1.relative < res.relative {
-                (out.x, out.residual, out.refined) = (x1, res1.relative, true);
-            }
-        }
-    }
-    Ok(out)
+    refine(
+        sub,
+        |x| Ok(newton::continuous_residual(p, &r_lu, x, par)),
+        |res| newton::continuous_step(p, e_lu.as_ref(), res, par),
+    )
 }
 
 /// Solves the discrete-time algebraic Riccati equation (see the module
@@ -152,28 +185,62 @@ pub fn solve_discrete_are(p: &Problem<'_>, balanced: bool, par: Par) -> Result<A
     if p.validate()?.0 == 0 {
         return Ok(empty());
     }
-    let sub = discrete::schur_solution(p, balanced, par)?;
+    let sub = discrete_schur(p, balanced, par)?;
     let e_lu = match p.e {
         Some(e) => Some(factor_checked(e, "E")?),
         None => None,
     };
-    let res = newton::discrete_residual(p, sub.x.as_ref(), par)?;
-    let mut out = AreSolution {
-        residual_schur: res.relative,
-        residual: res.relative,
-        x: sub.x,
-        rcond: sub.rcond,
-        refined: false,
-    };
-    if res.relative > ROUNDOFF {
-        if let Ok(delta) = newton::discrete_step(p, e_lu.as_ref(), &res, par) {
-            let x1 = &out.x + &delta;
-            if let Ok(res1) = newton::discrete_residual(p, x1.as_ref(), par) {
-                if res1.relative < res.relative {
-                    (out.x, out.residual, out.refined) = (x1, res1.relative, true);
-                }
-            }
-        }
+    refine(
+        sub,
+        |x| newton::discrete_residual(p, x, par),
+        |res| newton::discrete_step(p, e_lu.as_ref(), res, par),
+    )
+}
+
+/// Below this reciprocal condition number of `R` the discrete equation is
+/// solved in the shifted form of [`discrete_schur`].
+const RCOND_SHIFT: f64 = 1e-10;
+
+/// Schur solution of the discrete equation, also for singular `R` (which the
+/// DARE allows as long as `R + Bᵀ X B` is nonsingular). For `X = Y + ρ I` the
+/// equation in `Y` is the DARE with `Q + ρ (Aᵀ A − Eᵀ E)`, `R + ρ Bᵀ B`,
+/// `S + ρ Aᵀ B` and the same stabilizing gain; `ρ > 0` (a typical size of `X`)
+/// makes its `R` nonsingular when `B` has full column rank.
+fn discrete_schur(p: &Problem<'_>, balanced: bool, par: Par) -> Result<Subspace> {
+    let lu = p.r.partial_piv_lu();
+    if condition::rcond_lu(p.r, &lu) >= RCOND_SHIFT {
+        return discrete::schur_solution(p, balanced, par);
     }
-    Ok(out)
+    let n = p.a.nrows();
+    let eye = Mat::<f64>::identity(n, n);
+    let e = p.e.unwrap_or(eye.as_ref());
+    let norm2 = |m: MatRef<'_, f64>| m.norm_l2() * m.norm_l2();
+    let rho = (p.r.norm_l2() + p.q.norm_l2())
+        / (norm2(p.a) + norm2(e) + norm2(p.b)).max(f64::MIN_POSITIVE);
+    let rho = if rho > 0.0 { rho } else { 1.0 };
+    let q = p.q + (p.a.transpose() * p.a - e.transpose() * e) * faer::Scale(rho);
+    let r = p.r + p.b.transpose() * p.b * faer::Scale(rho);
+    let mut s = p.a.transpose() * p.b * faer::Scale(rho);
+    if let Some(s0) = p.s {
+        s += s0;
+    }
+    let (mut q, mut r) = (q, r);
+    standard::symmetrize(&mut q);
+    standard::symmetrize(&mut r);
+    let shifted = Problem {
+        q: q.as_ref(),
+        r: r.as_ref(),
+        s: Some(s.as_ref()),
+        ..*p
+    };
+    let mut sub = discrete::schur_solution(&shifted, balanced, par).map_err(|err| match err {
+        GramianError::Singular(msg) if msg.starts_with("R ") => GramianError::Singular(
+            "R is singular and R + ρ BᵀB too (B has dependent columns): not supported".into(),
+        ),
+        other => other,
+    })?;
+    for i in 0..n {
+        sub.x[(i, i)] += rho;
+    }
+    Ok(sub)
 }

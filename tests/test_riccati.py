@@ -1,0 +1,409 @@
+"""Continuous and discrete algebraic Riccati equations against scipy.linalg.
+
+References: scipy.linalg.solve_continuous_are / solve_discrete_are (QZ on the
+extended pencils), residuals of the original equations, closed-loop stability
+of the returned solution, and closed-form scalar solutions.
+"""
+
+import numpy as np
+import pytest
+import scipy.linalg as sl
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+import gramian
+from gramian import linalg
+from gramian.exceptions import LinAlgError
+
+from conftest import rel
+
+
+def care_parts(a, b, q, r, x, e=None, s=None):
+    """Residual of the CARE over the sum of its terms, and the gain K."""
+    n, m = b.shape
+    e = np.eye(n) if e is None else e
+    s = np.zeros((n, m)) if s is None else s
+    xe = x @ e
+    nmat = b.conj().T @ xe + s.conj().T
+    k = np.linalg.solve(r, nmat)
+    atxe = a.conj().T @ xe
+    quad = nmat.conj().T @ k
+    f = atxe + atxe.conj().T - quad + q
+    terms = 2 * np.linalg.norm(atxe) + np.linalg.norm(quad) + np.linalg.norm(q)
+    return np.linalg.norm(f) / terms, k
+
+
+def dare_parts(a, b, q, r, x, e=None, s=None):
+    n, m = b.shape
+    e = np.eye(n) if e is None else e
+    s = np.zeros((n, m)) if s is None else s
+    atxa = a.conj().T @ x @ a
+    etxe = e.conj().T @ x @ e
+    nmat = b.conj().T @ x @ a + s.conj().T
+    k = np.linalg.solve(r + b.conj().T @ x @ b, nmat)
+    quad = nmat.conj().T @ k
+    f = atxa - etxe - quad + q
+    terms = np.linalg.norm(atxa) + np.linalg.norm(etxe) + np.linalg.norm(quad) + np.linalg.norm(q)
+    return np.linalg.norm(f) / terms, k
+
+
+def closed_loop_eigenvalues(a, b, k, e=None):
+    acl = a - b @ k
+    return np.linalg.eigvals(acl if e is None else np.linalg.solve(e, acl))
+
+
+def random_problem(rng, n, m, *, complex_=False, shift=0.8, with_e=False, with_s=False):
+    """A has a few unstable modes (Gaussian / √n − shift·I); Q = CᵀC + I/10, R SPD."""
+
+    def g(*shape):
+        z = rng.standard_normal(shape)
+        return z + 1j * rng.standard_normal(shape) if complex_ else z
+
+    a = g(n, n) / np.sqrt(max(n, 1)) - shift * np.eye(n)
+    b = g(n, m)
+    c = g(2, n)
+    q = c.conj().T @ c + 0.1 * np.eye(n)
+    rr = g(m, m)
+    r = rr @ rr.conj().T + m * np.eye(m)
+    e = np.eye(n) + 0.2 * g(n, n) / np.sqrt(max(n, 1)) if with_e else None
+    s = 0.1 * g(n, m) if with_s else None
+    return a, b, q, r, e, s
+
+
+def scipy_reference(solve, a, b, q, r, e=None, s=None):
+    """scipy's solution; when its generalized (E ≠ I) solver gives up, scipy on the
+    congruent E = I equation (Â = A E⁻¹, Q̂ = E⁻ᴴ Q E⁻¹, Ŝ = E⁻ᴴ S), same X."""
+    try:
+        return solve(a, b, q, r, e, s)
+    except np.linalg.LinAlgError:
+        if e is None:
+            raise
+    ei = np.linalg.inv(e)
+    qh = ei.conj().T @ q @ ei
+    return solve(a @ ei, b, (qh + qh.conj().T) / 2, r, None, None if s is None else ei.conj().T @ s)
+
+
+def check_care(a, b, q, r, e=None, s=None, *, tol=1e-11, balanced=True):
+    x = linalg.solve_continuous_are(a, b, q, r, e, s, balanced=balanced)
+    assert x.shape == a.shape
+    np.testing.assert_array_equal(x, x.conj().T)
+    res, k = care_parts(a, b, q, r, x, e, s)
+    assert res < tol, res
+    assert np.all(closed_loop_eigenvalues(a, b, k, e).real < 0)
+    return x
+
+
+def check_dare(a, b, q, r, e=None, s=None, *, tol=1e-11, balanced=True):
+    x = linalg.solve_discrete_are(a, b, q, r, e, s, balanced=balanced)
+    assert x.shape == a.shape
+    np.testing.assert_array_equal(x, x.conj().T)
+    res, k = dare_parts(a, b, q, r, x, e, s)
+    assert res < tol, res
+    assert np.all(np.abs(closed_loop_eigenvalues(a, b, k, e)) < 1)
+    return x
+
+
+# ------------------------------------------------------------------ continuous
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 5, 10, 40, 150])
+@pytest.mark.parametrize("m", [1, 3])
+def test_care_matches_scipy(rng, n, m):
+    a, b, q, r, _, _ = random_problem(rng, n, m)
+    x = check_care(a, b, q, r)
+    xs = sl.solve_continuous_are(a, b, q, r)
+    assert rel(x, xs) < 1e-8
+
+
+@pytest.mark.parametrize("n", [1, 4, 30])
+@pytest.mark.parametrize("with_e, with_s", [(True, False), (False, True), (True, True)])
+def test_care_generalized_matches_scipy(rng, n, with_e, with_s):
+    a, b, q, r, e, s = random_problem(rng, n, 2, with_e=with_e, with_s=with_s)
+    x = check_care(a, b, q, r, e, s)
+    assert rel(x, scipy_reference(sl.solve_continuous_are, a, b, q, r, e, s)) < 1e-8
+
+
+@pytest.mark.parametrize("n", [1, 3, 20])
+@pytest.mark.parametrize("generalized", [False, True])
+def test_care_complex_matches_scipy(rng, n, generalized):
+    a, b, q, r, e, s = random_problem(rng, n, 2, complex_=True, with_e=generalized, with_s=generalized)
+    x = check_care(a, b, q, r, e, s)
+    assert x.dtype == np.complex128
+    assert rel(x, scipy_reference(sl.solve_continuous_are, a, b, q, r, e, s)) < 1e-8
+
+
+def test_care_scalar_closed_form():
+    # a x + x a − x² b²/r + q = 0, stabilizing root x = r (a + √(a² + b² q / r)) / b².
+    a, b, q, r = 2.0, 3.0, 5.0, 7.0
+    x = linalg.solve_continuous_are(a, b, q, r)
+    expected = r * (a + np.sqrt(a * a + b * b * q / r)) / (b * b)
+    assert x.shape == (1, 1)
+    assert abs(x[0, 0] - expected) < 1e-13 * expected
+
+
+def test_care_scipy_docstring_example():
+    a = np.array([[4, 3], [-4.5, -3.5]])
+    b = np.array([[1], [-1]])
+    q = np.array([[9, 6], [6, 4.0]])
+    x = linalg.solve_continuous_are(a, b, q, 1)
+    np.testing.assert_allclose(x, [[21.72792206, 14.48528137], [14.48528137, 9.65685425]], rtol=1e-8)
+
+
+def test_care_empty():
+    x = linalg.solve_continuous_are(np.zeros((0, 0)), np.zeros((0, 2)), np.zeros((0, 0)), np.eye(2))
+    assert x.shape == (0, 0)
+
+
+@pytest.mark.parametrize("balanced", [True, False])
+def test_care_badly_scaled(rng, balanced):
+    """A diagonal similarity with entries over 10 decades: same equation up to scaling."""
+    n = 12
+    a, b, q, r, _, _ = random_problem(rng, n, 2)
+    t = np.logspace(-5, 5, n)
+    a2, b2, q2 = a * (t[None, :] / t[:, None]), b / t[:, None], q * np.outer(t, t)
+    x2 = linalg.solve_continuous_are(a2, b2, q2, r, balanced=balanced)
+    # X₂ = T X T solves the transformed equation.
+    res, k = care_parts(a2, b2, q2, r, x2)
+    assert np.all(closed_loop_eigenvalues(a2, b2, k).real < 0)
+    x = sl.solve_continuous_are(a, b, q, r)
+    back = x2 / np.outer(t, t)
+    if balanced:
+        assert res < 1e-12
+        assert rel(back, x) < 1e-7
+    else:
+        assert res < 1e-8
+
+
+def test_care_large_norm_disparity(rng):
+    n = 20
+    a, b, q, r, _, _ = random_problem(rng, n, 2)
+    # ‖G‖‖Q‖ = 1e20: the Schur solution is poor (LAPACK's too), Newton steps fix it.
+    x = check_care(a, 1e4 * b, 1e6 * q, r, tol=1e-8)
+    xs = sl.solve_continuous_are(a, 1e4 * b, 1e6 * q, r)
+    assert care_parts(a, 1e4 * b, 1e6 * q, r, x)[0] <= care_parts(a, 1e4 * b, 1e6 * q, r, xs)[0]
+    check_care(a, 1e-4 * b, 1e-6 * q, r)
+
+
+def test_care_uncontrollable_unstable_mode_raises():
+    a = np.diag([1.0, -1.0])
+    b = np.array([[0.0], [1.0]])
+    with pytest.raises(LinAlgError, match="stabiliz"):
+        linalg.solve_continuous_are(a, b, np.eye(2), 1.0)
+    with pytest.raises(np.linalg.LinAlgError):
+        sl.solve_continuous_are(a, b, np.eye(2), 1.0)
+
+
+def test_care_hamiltonian_eigenvalues_on_axis_raise():
+    # Q = 0 and A with eigenvalues ±i: the Hamiltonian keeps ±i.
+    a = np.array([[0.0, 1.0], [-1.0, 0.0]])
+    b = np.array([[0.0], [1.0]])
+    with pytest.raises(LinAlgError, match="imaginary axis"):
+        linalg.solve_continuous_are(a, b, np.zeros((2, 2)), 1.0)
+    with pytest.raises(LinAlgError, match="imaginary axis"):
+        linalg.solve_continuous_are(a, np.zeros((2, 1)), np.eye(2), 1.0)
+
+
+def test_care_indefinite_r(rng):
+    """R only needs to be nonsingular; compare with scipy."""
+    a = -np.eye(2) + 0.1 * rng.standard_normal((2, 2))
+    b = rng.standard_normal((2, 2))
+    q = np.eye(2)
+    r = np.diag([1.0, -50.0])
+    try:
+        xs = sl.solve_continuous_are(a, b, q, r)
+    except np.linalg.LinAlgError:
+        pytest.skip("scipy finds no solution either")
+    x = linalg.solve_continuous_are(a, b, q, r)
+    assert rel(x, xs) < 1e-8
+
+
+# ------------------------------------------------------------------ discrete
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 5, 10, 40, 150])
+@pytest.mark.parametrize("m", [1, 3])
+def test_dare_matches_scipy(rng, n, m):
+    a, b, q, r, _, _ = random_problem(rng, n, m, shift=0.0)
+    a = 1.1 * a  # spectral radius above 1: unstable modes present
+    x = check_dare(a, b, q, r)
+    assert rel(x, sl.solve_discrete_are(a, b, q, r)) < 1e-8
+
+
+@pytest.mark.parametrize("n", [1, 4, 30])
+@pytest.mark.parametrize("with_e, with_s", [(True, False), (False, True), (True, True)])
+def test_dare_generalized_matches_scipy(rng, n, with_e, with_s):
+    a, b, q, r, e, s = random_problem(rng, n, 2, shift=0.0, with_e=with_e, with_s=with_s)
+    x = check_dare(a, b, q, r, e, s)
+    assert rel(x, scipy_reference(sl.solve_discrete_are, a, b, q, r, e, s)) < 1e-8
+
+
+@pytest.mark.parametrize("n", [1, 3, 20])
+@pytest.mark.parametrize("generalized", [False, True])
+def test_dare_complex_matches_scipy(rng, n, generalized):
+    a, b, q, r, e, s = random_problem(rng, n, 2, complex_=True, shift=0.0, with_e=generalized, with_s=generalized)
+    x = check_dare(a, b, q, r, e, s)
+    assert rel(x, scipy_reference(sl.solve_discrete_are, a, b, q, r, e, s)) < 1e-8
+
+
+def test_dare_singular_a(rng):
+    a = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, 0.0]])  # nilpotent
+    b = np.array([[0.0], [0.0], [1.0]])
+    x = check_dare(a, b, np.eye(3), np.eye(1))
+    assert rel(x, sl.solve_discrete_are(a, b, np.eye(3), np.eye(1))) < 1e-10
+    a2 = rng.standard_normal((6, 6))
+    a2[:, 0] = 0.0  # singular, unstable
+    b2 = rng.standard_normal((6, 2))
+    x2 = check_dare(a2, b2, np.eye(6), np.eye(2))
+    assert rel(x2, sl.solve_discrete_are(a2, b2, np.eye(6), np.eye(2))) < 1e-8
+
+
+def test_dare_scalar_closed_form():
+    # x = a² x − a² b² x² / (r + b² x) + q ⇒ b² x² + (r − a² r − q b²) x − q r = 0.
+    a, b, q, r = 1.5, 2.0, 3.0, 4.0
+    c1 = r - a * a * r - q * b * b
+    expected = (-c1 + np.sqrt(c1 * c1 + 4 * b * b * q * r)) / (2 * b * b)
+    x = linalg.solve_discrete_are(a, b, q, r)
+    assert abs(x[0, 0] - expected) < 1e-13 * expected
+
+
+def test_dare_scipy_docstring_example():
+    a = np.array([[0, 1], [0, -1]])
+    b = np.array([[1, 0], [2, 1]])
+    q = np.array([[-4, -4], [-4, 7]])
+    r = np.array([[9, 3], [3, 1]])
+    x = linalg.solve_discrete_are(a, b, q, r)
+    np.testing.assert_allclose(x, [[-4.0, -4.0], [-4.0, 7.0]], atol=1e-10)
+
+
+def test_dare_uncontrollable_unstable_mode_raises():
+    a = np.diag([2.0, 0.5])
+    b = np.array([[0.0], [1.0]])
+    with pytest.raises(LinAlgError, match="stabiliz"):
+        linalg.solve_discrete_are(a, b, np.eye(2), 1.0)
+
+
+def test_dare_eigenvalues_on_unit_circle_raise():
+    c, s_ = np.cos(0.3), np.sin(0.3)
+    a = np.array([[c, -s_], [s_, c]])  # rotation: eigenvalues on the unit circle
+    with pytest.raises(LinAlgError, match="unit circle"):
+        linalg.solve_discrete_are(a, np.zeros((2, 1)), np.eye(2), 1.0)
+
+
+def test_dare_empty():
+    x = linalg.solve_discrete_are(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((0, 0)), np.eye(1))
+    assert x.shape == (0, 0)
+
+
+# ------------------------------------------------------------------ validation
+
+BAD_INPUTS = [
+    ("a not square", dict(a=np.ones((2, 3)))),
+    ("q not square", dict(q=np.ones((2, 3)))),
+    ("r not square", dict(r=np.ones((1, 2)))),
+    ("b rows", dict(b=np.ones((3, 1)))),
+    ("q shape", dict(q=np.eye(3))),
+    ("r cols", dict(r=np.eye(2))),
+    ("q symmetric", dict(q=np.array([[1.0, 2.0], [0.0, 1.0]]))),
+    ("r symmetric", dict(b=np.ones((2, 2)), r=np.array([[1.0, 2.0], [0.0, 1.0]]))),
+    ("e square", dict(e=np.ones((2, 3)))),
+    ("e shape", dict(e=np.eye(3))),
+    ("e singular", dict(e=np.zeros((2, 2)))),
+    ("s shape", dict(s=np.ones((2, 2)))),
+    ("nan", dict(a=np.array([[np.nan, 0.0], [0.0, -1.0]]))),
+    ("inf q", dict(q=np.array([[np.inf, 0.0], [0.0, 1.0]]))),
+]
+
+
+@pytest.mark.parametrize("label, change", BAD_INPUTS, ids=[b[0] for b in BAD_INPUTS])
+@pytest.mark.parametrize("which", ["continuous", "discrete"])
+def test_bad_input_like_scipy(label, change, which):
+    args = dict(a=-np.eye(2), b=np.ones((2, 1)), q=np.eye(2), r=np.eye(1), e=None, s=None)
+    args.update(change)
+    ours = linalg.solve_continuous_are if which == "continuous" else linalg.solve_discrete_are
+    ref = sl.solve_continuous_are if which == "continuous" else sl.solve_discrete_are
+    with pytest.raises(ValueError) as ref_err:
+        ref(**args)
+    with pytest.raises(ValueError) as our_err:
+        ours(**args)
+    if "nan" not in label and "inf" not in label:
+        assert str(our_err.value) == str(ref_err.value)
+
+
+def test_care_singular_r_like_scipy():
+    with pytest.raises(ValueError, match="Matrix r is numerically singular"):
+        linalg.solve_continuous_are(-np.eye(2), np.ones((2, 2)), np.eye(2), np.ones((2, 2)))
+
+
+@pytest.mark.parametrize("n, m", [(2, 1), (5, 2), (30, 3)])
+def test_dare_singular_r_matches_scipy(rng, n, m):
+    """The DARE only needs R + BᵀXB nonsingular; R = 0 (and a singular R ≠ 0)."""
+    a, b, q, _, _, _ = random_problem(rng, n, m, shift=0.0)
+    a = 1.1 * a
+    for r in (np.zeros((m, m)), np.diag(np.r_[np.ones(m - 1), 0.0])):
+        x = check_dare(a, b, q, r)
+        assert rel(x, sl.solve_discrete_are(a, b, q, r)) < 1e-8
+
+
+def test_dare_singular_r_and_dependent_b_raises():
+    """R = 0 and B = [b, b]: R + BᵀXB is singular for every X."""
+    a = np.array([[0.5, 1.0], [0.0, 1.2]])
+    b = np.array([[0.0, 0.0], [1.0, 1.0]])
+    with pytest.raises(LinAlgError, match="singular"):
+        linalg.solve_discrete_are(a, b, np.eye(2), np.zeros((2, 2)))
+
+
+def test_scipy_backend_routes_riccati(rng):
+    a, b, q, r, _, _ = random_problem(rng, 4, 1)
+    with gramian.scipy_backend():
+        assert sl.solve_continuous_are is linalg.solve_continuous_are
+        assert sl.solve_discrete_are is linalg.solve_discrete_are
+        x = sl.solve_continuous_are(a, b, q, r)
+    assert sl.solve_continuous_are is not linalg.solve_continuous_are
+    assert care_parts(a, b, q, r, x)[0] < 1e-12
+
+
+@pytest.mark.parametrize("layout", ["F", "strided"])
+def test_layouts(rng, layout):
+    a, b, q, r, e, s = random_problem(rng, 6, 2, with_e=True, with_s=True)
+    expected = linalg.solve_continuous_are(a, b, q, r, e, s)
+
+    def lay(m):
+        if layout == "F":
+            return np.asfortranarray(m)
+        big = np.zeros((2 * m.shape[0], 2 * m.shape[1]))
+        big[::2, ::2] = m
+        return big[::2, ::2]
+
+    got = linalg.solve_continuous_are(*(lay(m) for m in (a, b, q, r, e, s)))
+    assert rel(got, expected) < 1e-13
+
+
+# ------------------------------------------------------------------ robustness
+
+SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+ENTRIES = st.floats(-1e3, 1e3, allow_nan=False, allow_infinity=False)
+
+
+@SETTINGS
+@given(
+    n=st.integers(0, 5),
+    m=st.integers(1, 3),
+    data=st.data(),
+    discrete=st.booleans(),
+    balanced=st.booleans(),
+)
+def test_never_crashes(n, m, data, discrete, balanced):
+    a = data.draw(arrays(np.float64, (n, n), elements=ENTRIES))
+    b = data.draw(arrays(np.float64, (n, m), elements=ENTRIES))
+    c = data.draw(arrays(np.float64, (n, n), elements=ENTRIES))
+    q = c @ c.T
+    r = np.eye(m) * data.draw(st.floats(1e-3, 1e3))
+    solve = linalg.solve_discrete_are if discrete else linalg.solve_continuous_are
+    try:
+        x = solve(a, b, q, r, balanced=balanced)
+    except (ValueError, LinAlgError):
+        return
+    assert x.shape == (n, n)
+    assert np.all(np.isfinite(x))
+    np.testing.assert_array_equal(x, x.T)
