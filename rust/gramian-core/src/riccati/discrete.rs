@@ -75,3 +75,41 @@ pub(crate) fn schur_solution(p: &Problem<'_>, balanced: bool, par: Par) -> Resul
     unscale_solution(&d, &mut sub.x);
     Ok(sub)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::schur::blocks::eigenvalues;
+    use crate::schur::real_schur;
+
+    /// The Cayley map sends the pencil eigenvalues λ to (λ − 1)/(λ + 1).
+    #[test]
+    fn cayley_map_of_the_symplectic_pencil() {
+        // Compare with the eigenvalues of M⁻¹ L (M is invertible here).
+        let n = 2;
+        let a = Mat::<f64>::from_fn(n, n, |i, j| [[0.9, 0.4], [-0.3, 1.3]][i][j]);
+        let g = Mat::<f64>::from_fn(n, n, |i, j| [[1.0, 0.2], [0.2, 0.5]][i][j]);
+        let q = Mat::<f64>::from_fn(n, n, |i, j| [[2.0, -0.1], [-0.1, 1.0]][i][j]);
+        let plus = pencil_sum(&a, &g, &q, 1.0);
+        let minus = pencil_sum(&a, &g, &q, -1.0);
+        let c = plus.partial_piv_lu().solve(&minus);
+        // L and M from L ± M.
+        let l = (&plus + &minus) * faer::Scale(0.5);
+        let m = (&plus - &minus) * faer::Scale(0.5);
+        let ml = m.partial_piv_lu().solve(&l);
+        let mut lam: Vec<_> = eigenvalues(real_schur(ml.as_ref(), Par::Seq).unwrap().0.as_ref());
+        let mut mu: Vec<_> = eigenvalues(real_schur(c.as_ref(), Par::Seq).unwrap().0.as_ref());
+        let mapped = |l: faer::c64| (l - faer::c64::new(1.0, 0.0)) / (l + faer::c64::new(1.0, 0.0));
+        let key =
+            |z: &faer::c64| (z.re * 1e6).round() as i64 * 1_000_000 + (z.im * 1e3).round() as i64;
+        let mut image: Vec<_> = lam.drain(..).map(mapped).collect();
+        image.sort_by_key(key);
+        mu.sort_by_key(key);
+        for (x, y) in image.iter().zip(&mu) {
+            assert!((x - y).norm() < 1e-12, "{x:?} vs {y:?}");
+        }
+        // Symplectic: the eigenvalues come in pairs λ, 1/λ, i.e. μ, −μ.
+        let stable = mu.iter().filter(|z| z.re < 0.0).count();
+        assert_eq!(stable, n);
+    }
+}

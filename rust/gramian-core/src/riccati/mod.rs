@@ -140,7 +140,7 @@ fn refine(
         let Ok(res1) = residual(x1.as_ref()) else {
             break;
         };
-        if !(res1.relative < res.relative) {
+        if res1.relative.is_nan() || res1.relative >= res.relative {
             break;
         }
         let enough = res1.relative <= CONVERGED || res1.relative > 0.5 * res.relative;
@@ -243,4 +243,110 @@ fn discrete_schur(p: &Problem<'_>, balanced: bool, par: Par) -> Result<Subspace>
         sub.x[(i, i)] += rho;
     }
     Ok(sub)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::c64;
+
+    fn problem<'a>(
+        a: &'a Mat<f64>,
+        b: &'a Mat<f64>,
+        q: &'a Mat<f64>,
+        r: &'a Mat<f64>,
+    ) -> Problem<'a> {
+        Problem {
+            a: a.as_ref(),
+            b: b.as_ref(),
+            q: q.as_ref(),
+            r: r.as_ref(),
+            e: None,
+            s: None,
+        }
+    }
+
+    fn scalar(v: f64) -> Mat<f64> {
+        Mat::from_fn(1, 1, |_, _| v)
+    }
+
+    #[test]
+    fn scalar_care_closed_form() {
+        // 2 a x − x² b²/r + q = 0: x = r (a + √(a² + b² q/r)) / b².
+        let (a, b, q, r) = (-0.5, 2.0, 3.0, 0.25);
+        let (am, bm, qm, rm) = (scalar(a), scalar(b), scalar(q), scalar(r));
+        for balanced in [false, true] {
+            let sol =
+                solve_continuous_are(&problem(&am, &bm, &qm, &rm), balanced, Par::Seq).unwrap();
+            let expected = r * (a + (a * a + b * b * q / r).sqrt()) / (b * b);
+            assert!((sol.x[(0, 0)] - expected).abs() < 1e-14 * expected);
+        }
+    }
+
+    #[test]
+    fn scalar_dare_with_singular_a_and_zero_r() {
+        // a = 0: x = q. And r = 0, a = 2: x = q (the gain cancels the state).
+        let (bm, qm) = (scalar(1.0), scalar(3.0));
+        let sol = solve_discrete_are(
+            &problem(&scalar(0.0), &bm, &qm, &scalar(1.0)),
+            true,
+            Par::Seq,
+        )
+        .unwrap();
+        assert!((sol.x[(0, 0)] - 3.0).abs() < 1e-14);
+        let sol = solve_discrete_are(
+            &problem(&scalar(2.0), &bm, &qm, &scalar(0.0)),
+            true,
+            Par::Seq,
+        )
+        .unwrap();
+        assert!((sol.x[(0, 0)] - 3.0).abs() < 1e-13, "{}", sol.x[(0, 0)]);
+    }
+
+    #[test]
+    fn care_two_by_two_residual_and_refinement_report() {
+        let a = Mat::<f64>::from_fn(2, 2, |i, j| [[1.0, 2.0], [-3.0, 0.5]][i][j]);
+        let b = Mat::<f64>::from_fn(2, 1, |i, _| [0.0, 1.0][i]);
+        let q = Mat::<f64>::identity(2, 2);
+        let r = scalar(1.0);
+        let sol = solve_continuous_are(&problem(&a, &b, &q, &r), true, Par::Seq).unwrap();
+        assert!(sol.residual <= sol.residual_schur);
+        assert!(sol.residual < 1e-14, "{}", sol.residual);
+        assert_eq!(sol.x[(0, 1)], sol.x[(1, 0)]);
+    }
+
+    #[test]
+    fn no_stabilizing_solution_is_reported() {
+        // Unstable mode 1 not reachable from b.
+        let a = Mat::<f64>::from_fn(2, 2, |i, j| if i == j { [1.0, -1.0][i] } else { 0.0 });
+        let b = Mat::<f64>::from_fn(2, 1, |i, _| [0.0, 1.0][i]);
+        let q = Mat::<f64>::identity(2, 2);
+        let r = scalar(1.0);
+        let err = solve_continuous_are(&problem(&a, &b, &q, &r), true, Par::Seq).unwrap_err();
+        assert!(matches!(err, GramianError::Singular(_)), "{err}");
+        let ad = Mat::<f64>::from_fn(2, 2, |i, j| if i == j { [2.0, 0.5][i] } else { 0.0 });
+        let err = solve_discrete_are(&problem(&ad, &b, &q, &r), true, Par::Seq).unwrap_err();
+        assert!(matches!(err, GramianError::Singular(_)), "{err}");
+    }
+
+    #[test]
+    fn complex_scalar_care_matches_real_formula() {
+        // For n = m = 1: 2 Re(a) x − |b|² x² / r + q = 0.
+        let (a, b, q, r) = (c64::new(0.3, 2.0), c64::new(1.0, -1.0), 2.0, 1.5);
+        let c = |v: c64| Mat::<c64>::from_fn(1, 1, |_, _| v);
+        let (am, bm, qm, rm) = (c(a), c(b), c(c64::new(q, 0.0)), c(c64::new(r, 0.0)));
+        let p = ComplexProblem {
+            a: am.as_ref(),
+            b: bm.as_ref(),
+            q: qm.as_ref(),
+            r: rm.as_ref(),
+            e: None,
+            s: None,
+        };
+        let sol = solve_continuous_are_complex(&p, true, Par::Seq).unwrap();
+        let b2 = b.norm_sqr();
+        let expected = r * (a.re + (a.re * a.re + b2 * q / r).sqrt()) / b2;
+        assert!((sol.x[(0, 0)].re - expected).abs() < 1e-13 * expected);
+        assert!(sol.x[(0, 0)].im.abs() < 1e-13);
+    }
 }
