@@ -101,6 +101,72 @@ def _linalg_cases(n: int, rng: np.random.Generator) -> Iterator[Case]:
                {"scipy": lambda: sl.solve_discrete_lyapunov(ad, -q)}, stein_residual)
 
 
+def _care_residual(a, b, q, r, x):
+    """‖Aᵀ X + X A − X B R⁻¹ Bᵀ X + Q‖_F over the sum of the norms of its terms."""
+    k = np.linalg.solve(r, b.T @ x)
+    atx, quad = a.T @ x, x @ b @ k
+    return np.linalg.norm(atx + atx.T - quad + q) / (2 * np.linalg.norm(atx) + np.linalg.norm(quad) + np.linalg.norm(q))
+
+
+def _dare_residual(a, b, q, r, x):
+    """‖Aᵀ X A − X − Aᵀ X B (R + Bᵀ X B)⁻¹ Bᵀ X A + Q‖_F over the sum of the term norms."""
+    xa = x @ a
+    nmat = b.T @ xa
+    quad = nmat.T @ np.linalg.solve(r + b.T @ x @ b, nmat)
+    atxa = a.T @ xa
+    terms = np.linalg.norm(atxa) + np.linalg.norm(x) + np.linalg.norm(quad) + np.linalg.norm(q)
+    return np.linalg.norm(atxa - x - quad + q) / terms
+
+
+def riccati_problem(n: int, rng: np.random.Generator, *, discrete: bool = False, q_identity: bool = False):
+    """Random (A, B, Q, R) with m = 3 inputs and a few unstable modes.
+
+    A = G/√n − 0.95 I (continuous) or 0.98 G/√n (discrete), G Gaussian: the
+    eigenvalues fill a disk of radius ≈ 1 (circular law), so a few cross the
+    stability boundary. (A plain G/√n has about half of its n eigenvalues
+    unstable, which three inputs cannot stabilize with a moderate X: at n = 300
+    scipy fails on it and every solver's residual is O(1).) Q = CᵀC + I/100 with
+    C 3×n, or Q = I; R = I.
+    """
+    g = rng.standard_normal((n, n)) / np.sqrt(n)
+    a = 0.98 * g if discrete else g - 0.95 * np.eye(n)
+    b = rng.standard_normal((n, 3))
+    c = rng.standard_normal((3, n))
+    q = np.eye(n) if q_identity else c.T @ c + 1e-2 * np.eye(n)
+    return a, b, 0.5 * (q + q.T), np.eye(3)
+
+
+def _riccati_cases(rng: np.random.Generator, sizes=(300, 800)) -> Iterator[Case]:
+    """CARE vs scipy and SLICOT SB02MD (control.care); DARE vs scipy, SB02MD, SG02AD."""
+    import scipy.linalg as sl
+
+    slycot = _optional("slycot")
+    control = _optional("control") if slycot else None
+    for n in sizes:
+        for q_identity in (False, True):
+            a, b, q, r = riccati_problem(n, rng, q_identity=q_identity)
+            refs = {"scipy": lambda a=a, b=b, q=q, r=r: sl.solve_continuous_are(a, b, q, r)}
+            if control is not None:
+                refs["SLICOT SB02MD (control.care)"] = (
+                    lambda a=a, b=b, q=q, r=r: control.care(a, b, q, r, method="slycot")[0])
+            label = f"{n}, Q={'I' if q_identity else 'CᵀC+εI'}"
+            yield Case("solve_continuous_are", label,
+                       lambda a=a, b=b, q=q, r=r: linalg.solve_continuous_are(a, b, q, r), refs,
+                       lambda x, a=a, b=b, q=q, r=r: _care_residual(a, b, q, r, x))
+    n = 300
+    a, b, q, r = riccati_problem(n, rng, discrete=True)
+    refs = {"scipy": lambda: sl.solve_discrete_are(a, b, q, r)}
+    if slycot is not None:
+        def sb02md():
+            *_, g = slycot.sb02mt(n, 3, b.copy(), r.copy())
+            return slycot.sb02md(n, a.copy(), g, q.copy(), "D")[0]
+        refs["SLICOT SB02MD (slycot)"] = sb02md
+    if control is not None:
+        refs["SLICOT SG02AD (control.dare)"] = lambda: control.dare(a, b, q, r, method="slycot")[0]
+    yield Case("solve_discrete_are", f"{n}, Q=CᵀC+εI", lambda: linalg.solve_discrete_are(a, b, q, r), refs,
+               lambda x: _dare_residual(a, b, q, r, x))
+
+
 def _reduction_cases(rng: np.random.Generator) -> Iterator[Case]:
     """Balanced truncation (iss1R, random n = 800) and H∞ norm (n = 400) vs SLICOT."""
     from .io import load_model
@@ -204,6 +270,10 @@ def run(sizes=(200, 500, 1000), repeat: int = 3, only=None) -> int:
             fn()
     for n in sizes:
         for case in _linalg_cases(n, rng):
+            if wanted(case.kernel):
+                _report(case, repeat)
+    if wanted("solve_continuous_are") or wanted("solve_discrete_are"):
+        for case in _riccati_cases(rng):
             if wanted(case.kernel):
                 _report(case, repeat)
     if wanted("balanced_truncation") or wanted("hinf_norm"):
