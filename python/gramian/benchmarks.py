@@ -159,7 +159,7 @@ def _riccati_cases(rng: np.random.Generator, sizes=(300, 800)) -> Iterator[Case]
     if slycot is not None:
         def sb02md():
             *_, g = slycot.sb02mt(n, 3, b.copy(), r.copy())
-            return slycot.sb02md(n, a.copy(), g, q.copy(), "D")[0]
+            return slycot.sb02md(n, a.copy(), g, q.copy(), "D", hinv="I")[0]  # "D" fails here
         refs["SLICOT SB02MD (slycot)"] = sb02md
     if control is not None:
         refs["SLICOT SG02AD (control.dare)"] = lambda: control.dare(a, b, q, r, method="slycot")[0]
