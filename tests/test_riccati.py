@@ -127,7 +127,8 @@ def test_care_generalized_matches_scipy(rng, n, with_e, with_s):
 @pytest.mark.parametrize("n", [1, 3, 20])
 @pytest.mark.parametrize("generalized", [False, True])
 def test_care_complex_matches_scipy(rng, n, generalized):
-    a, b, q, r, e, s = random_problem(rng, n, 2, complex_=True, with_e=generalized, with_s=generalized)
+    a, b, q, r, e, s = random_problem(rng, n, 2, complex_=True, with_e=generalized,
+                                      with_s=generalized)
     x = check_care(a, b, q, r, e, s)
     assert x.dtype == np.complex128
     assert rel(x, scipy_reference(sl.solve_continuous_are, a, b, q, r, e, s)) < 1e-8
@@ -147,7 +148,8 @@ def test_care_scipy_docstring_example():
     b = np.array([[1], [-1]])
     q = np.array([[9, 6], [6, 4.0]])
     x = linalg.solve_continuous_are(a, b, q, 1)
-    np.testing.assert_allclose(x, [[21.72792206, 14.48528137], [14.48528137, 9.65685425]], rtol=1e-8)
+    expected = [[21.72792206, 14.48528137], [14.48528137, 9.65685425]]
+    np.testing.assert_allclose(x, expected, rtol=1e-8)
 
 
 def test_care_empty():
@@ -241,7 +243,8 @@ def test_dare_generalized_matches_scipy(rng, n, with_e, with_s):
 @pytest.mark.parametrize("n", [1, 3, 20])
 @pytest.mark.parametrize("generalized", [False, True])
 def test_dare_complex_matches_scipy(rng, n, generalized):
-    a, b, q, r, e, s = random_problem(rng, n, 2, complex_=True, shift=0.0, with_e=generalized, with_s=generalized)
+    a, b, q, r, e, s = random_problem(rng, n, 2, complex_=True, shift=0.0, with_e=generalized,
+                                      with_s=generalized)
     x = check_dare(a, b, q, r, e, s)
     assert rel(x, scipy_reference(sl.solve_discrete_are, a, b, q, r, e, s)) < 1e-8
 
@@ -259,7 +262,8 @@ def test_dare_singular_a(rng):
 
 
 def test_dare_scalar_closed_form():
-    # x = a² x − a² b² x² / (r + b² x) + q ⇒ b² x² + (r − a² r − q b²) x − q r = 0.
+    # x = a² x − a² b² x² / (r + b² x) + q, i.e.
+    # b² x² + (r − a² r − q b²) x − q r = 0.
     a, b, q, r = 1.5, 2.0, 3.0, 4.0
     c1 = r - a * a * r - q * b * b
     expected = (-c1 + np.sqrt(c1 * c1 + 4 * b * b * q * r)) / (2 * b * b)
@@ -407,3 +411,17 @@ def test_never_crashes(n, m, data, discrete, balanced):
     assert x.shape == (n, n)
     assert np.all(np.isfinite(x))
     np.testing.assert_array_equal(x, x.T)
+
+
+@pytest.mark.parametrize("discrete", [False, True])
+def test_n300_against_scipy(rng, discrete):
+    """A few hundred states (the Schur reordering runs its blocked variant)."""
+    from gramian.benchmarks import riccati_problem
+
+    a, b, q, r = riccati_problem(300, rng, discrete=discrete)
+    if discrete:
+        x = check_dare(a, b, q, r, tol=1e-12)
+        assert rel(x, sl.solve_discrete_are(a, b, q, r)) < 1e-9
+    else:
+        x = check_care(a, b, q, r, tol=1e-12)
+        assert rel(x, sl.solve_continuous_are(a, b, q, r)) < 1e-9

@@ -105,11 +105,12 @@ def _care_residual(a, b, q, r, x):
     """‖Aᵀ X + X A − X B R⁻¹ Bᵀ X + Q‖_F over the sum of the norms of its terms."""
     k = np.linalg.solve(r, b.T @ x)
     atx, quad = a.T @ x, x @ b @ k
-    return np.linalg.norm(atx + atx.T - quad + q) / (2 * np.linalg.norm(atx) + np.linalg.norm(quad) + np.linalg.norm(q))
+    terms = 2 * np.linalg.norm(atx) + np.linalg.norm(quad) + np.linalg.norm(q)
+    return np.linalg.norm(atx + atx.T - quad + q) / terms
 
 
 def _dare_residual(a, b, q, r, x):
-    """‖Aᵀ X A − X − Aᵀ X B (R + Bᵀ X B)⁻¹ Bᵀ X A + Q‖_F over the sum of the term norms."""
+    """‖Aᵀ X A − X − Aᵀ X B (R + Bᵀ X B)⁻¹ Bᵀ X A + Q‖_F over the sum of its term norms."""
     xa = x @ a
     nmat = b.T @ xa
     quad = nmat.T @ np.linalg.solve(r + b.T @ x @ b, nmat)
@@ -118,7 +119,8 @@ def _dare_residual(a, b, q, r, x):
     return np.linalg.norm(atxa - x - quad + q) / terms
 
 
-def riccati_problem(n: int, rng: np.random.Generator, *, discrete: bool = False, q_identity: bool = False):
+def riccati_problem(n: int, rng: np.random.Generator, *, discrete: bool = False,
+                    q_identity: bool = False):
     """Random (A, B, Q, R) with m = 3 inputs and a few unstable modes.
 
     A = G/√n − 0.95 I (continuous) or 0.98 G/√n (discrete), G Gaussian: the
@@ -163,7 +165,8 @@ def _riccati_cases(rng: np.random.Generator, sizes=(300, 800)) -> Iterator[Case]
         refs["SLICOT SB02MD (slycot)"] = sb02md
     if control is not None:
         refs["SLICOT SG02AD (control.dare)"] = lambda: control.dare(a, b, q, r, method="slycot")[0]
-    yield Case("solve_discrete_are", f"{n}, Q=CᵀC+εI", lambda: linalg.solve_discrete_are(a, b, q, r), refs,
+    yield Case("solve_discrete_are", f"{n}, Q=CᵀC+εI",
+               lambda: linalg.solve_discrete_are(a, b, q, r), refs,
                lambda x: _dare_residual(a, b, q, r, x))
 
 

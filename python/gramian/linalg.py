@@ -396,7 +396,8 @@ def _are_validate(a, b, q, r, e, s, continuous: bool):
     if n != r1.shape[0]:
         raise ValueError("Matrix b and r should have the same number of cols.")
     for name, mat in (("q", q1), ("r", r1)):
-        if mat.size and np.linalg.norm(mat - mat.conj().T, 1) > np.spacing(np.linalg.norm(mat, 1)) * 100:
+        asym = np.linalg.norm(mat - mat.conj().T, 1)
+        if mat.size and asym > np.spacing(np.linalg.norm(mat, 1)) * 100:
             raise ValueError(f"Matrix {name} should be symmetric/hermitian.")
     if continuous and n:
         _require_nonsingular(r1, "r")
