@@ -15,11 +15,17 @@ use faer::{c64, Mat, MatRef, Par};
 /// transposes of [`Problem`]).
 #[derive(Clone, Copy, Debug)]
 pub struct ComplexProblem<'a> {
+    /// n×n.
     pub a: MatRef<'a, c64>,
+    /// n×m.
     pub b: MatRef<'a, c64>,
+    /// n×n, Hermitian.
     pub q: MatRef<'a, c64>,
+    /// m×m, Hermitian.
     pub r: MatRef<'a, c64>,
+    /// n×n, nonsingular; None for `E = I`.
     pub e: Option<MatRef<'a, c64>>,
+    /// n×m; None for `S = 0`.
     pub s: Option<MatRef<'a, c64>>,
 }
 
