@@ -6,6 +6,7 @@ mod convert;
 mod decompose;
 mod errors;
 mod linalg;
+mod riccati;
 mod systems;
 
 use pyo3::prelude::*;
@@ -14,6 +15,7 @@ use pyo3::prelude::*;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     linalg::register(m)?;
+    riccati::register(m)?;
     systems::register(m)?;
     decompose::register(m)?;
     balance::register(m)
