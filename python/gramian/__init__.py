@@ -10,8 +10,10 @@ returns a :class:`Reduction`.
 from . import exceptions, linalg
 from ._backend import scipy_backend
 from ._core import __version__
+from .lqg import lqg_bt, lqg_characteristic_values
 from .norms import h2_norm, hinf_norm
 from .reduction import Reduction, balanced_truncation, hsv, singular_perturbation
+from .spectral import stable_spectral_factor
 from .systems import StateSpace, as_statespace
 
 __all__ = [
@@ -21,6 +23,9 @@ __all__ = [
     "hsv",
     "balanced_truncation",
     "singular_perturbation",
+    "lqg_bt",
+    "lqg_characteristic_values",
+    "stable_spectral_factor",
     "h2_norm",
     "hinf_norm",
     "linalg",

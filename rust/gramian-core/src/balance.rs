@@ -69,10 +69,49 @@ impl Balancer {
         discrete: bool,
         par: Par,
     ) -> Result<Self> {
-        let (n, _, _) = require_system(a, b, c, d)?;
+        require_system(a, b, c, d)?;
         let (t, z) = real_schur(a, par)?;
         let lc = lyapunov_factor_schur(t.as_ref(), z.as_ref(), b, discrete, par)?;
         let lo = lyapunov_factor_schur_transposed(t.as_ref(), z.as_ref(), c, discrete, par)?;
+        Self::from_factors(a, b, c, d, discrete, lc, lo, par)
+    }
+
+    /// Balancing data from two given symmetric positive semidefinite "Gramians":
+    /// `p` in the role of the controllability Gramian, `q` of the observability one
+    /// (e.g. the filter and control Riccati solutions of LQG balancing). Their
+    /// factors are `V √Λ₊` from symmetric eigendecompositions (negative eigenvalues
+    /// from roundoff are set to zero); A need not be stable.
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_gramians(
+        a: MatRef<'_, f64>,
+        b: MatRef<'_, f64>,
+        c: MatRef<'_, f64>,
+        d: MatRef<'_, f64>,
+        discrete: bool,
+        p: MatRef<'_, f64>,
+        q: MatRef<'_, f64>,
+        par: Par,
+    ) -> Result<Self> {
+        let (n, _, _) = require_system(a, b, c, d)?;
+        crate::error::require_shape(p, n, n, "P")?;
+        crate::error::require_shape(q, n, n, "Q")?;
+        let lc = psd_factor(p, "P")?;
+        let lo = psd_factor(q, "Q")?;
+        Self::from_factors(a, b, c, d, discrete, lc, lo, par)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn from_factors(
+        a: MatRef<'_, f64>,
+        b: MatRef<'_, f64>,
+        c: MatRef<'_, f64>,
+        d: MatRef<'_, f64>,
+        discrete: bool,
+        lc: Mat<f64>,
+        lo: Mat<f64>,
+        par: Par,
+    ) -> Result<Self> {
+        let n = a.nrows();
         let mut prod = Mat::<f64>::zeros(n, n);
         matmul(
             prod.as_mut(),
@@ -322,6 +361,41 @@ impl Balancer {
             ti: Some(ti),
         }
     }
+}
+
+/// A factor `L` with `X = L Lᵀ` of a symmetric positive semidefinite `X`:
+/// `L = V diag(√max(λ, 0))` from `X = V diag(λ) Vᵀ` (only the lower triangle is read).
+/// Fails when `X` has a clearly negative eigenvalue (below `−√ε · λ_max`).
+fn psd_factor(x: MatRef<'_, f64>, name: &str) -> Result<Mat<f64>> {
+    let n = x.nrows();
+    if !x.is_all_finite() {
+        return Err(GramianError::InvalidInput(format!(
+            "{name} must not contain NaN or Inf"
+        )));
+    }
+    if n == 0 {
+        return Ok(Mat::zeros(0, 0));
+    }
+    let evd = x
+        .self_adjoint_eigen(faer::Side::Lower)
+        .map_err(|_| GramianError::NoConvergence(format!("eigendecomposition of {name}")))?;
+    let s = evd.S();
+    let top = (0..n).map(|i| s[i].abs()).fold(0.0, f64::max);
+    let lowest = s[0];
+    if lowest < -f64::EPSILON.sqrt() * top {
+        return Err(GramianError::InvalidInput(format!(
+            "{name} must be positive semidefinite, it has the eigenvalue {lowest:e} \
+             (largest {top:e})"
+        )));
+    }
+    let mut l = evd.U().to_owned();
+    for j in 0..n {
+        let w = s[j].max(0.0).sqrt();
+        for i in 0..n {
+            l[(i, j)] *= w;
+        }
+    }
+    Ok(l)
 }
 
 /// SVD `M = U diag(s) Vᵀ` with `s` descending.

@@ -57,6 +57,42 @@ impl PyBalancer {
         Ok(Self { inner })
     }
 
+    /// Balancing data from two given PSD Gramians: `p` (controllability role) and
+    /// `q` (observability role); A need not be stable.
+    #[staticmethod]
+    #[allow(clippy::too_many_arguments)]
+    fn from_gramians(
+        py: Python<'_>,
+        a: PyReadonlyArray2<'_, f64>,
+        b: PyReadonlyArray2<'_, f64>,
+        c: PyReadonlyArray2<'_, f64>,
+        d: PyReadonlyArray2<'_, f64>,
+        discrete: bool,
+        p: PyReadonlyArray2<'_, f64>,
+        q: PyReadonlyArray2<'_, f64>,
+    ) -> PyResult<Self> {
+        let (av, bv, cv, dv) = (
+            view(&a, "A")?,
+            view(&b, "B")?,
+            view(&c, "C")?,
+            view(&d, "D")?,
+        );
+        let (pv, qv) = (view(&p, "P")?, view(&q, "Q")?);
+        let inner = run(py, || {
+            balance::Balancer::from_gramians(
+                av,
+                bv,
+                cv,
+                dv,
+                discrete,
+                pv,
+                qv,
+                parallelism(av.nrows()),
+            )
+        })?;
+        Ok(Self { inner })
+    }
+
     /// Hankel singular values, descending.
     fn hsv(&self) -> Vec<f64> {
         self.inner.hsv().to_vec()

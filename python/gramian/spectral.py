@@ -1,0 +1,65 @@
+"""Stable spectral factors (Enns, thesis Table IV.6).
+
+A weighting W(s) = C(sI − A)⁻¹B + D with unstable poles is replaced by a stable W₋
+with the same frequency-domain product, which is all a frequency-weighted error
+depends on:
+
+    side='input':   W₋(jω) W₋(jω)ᴴ = W(jω) W(jω)ᴴ,   W = W₋ 𝒜
+        AᵀP + PA − PBBᵀP = 0 (stabilizing, P ≥ 0),  K = BᵀP,
+        W₋ = (A − BK, B, C − DK, D),   𝒜 = (A, B, K, I)
+    side='output':  W₋(jω)ᴴ W₋(jω) = W(jω)ᴴ W(jω),   W = 𝒜 W₋
+        AP + PAᵀ − PCᵀCP = 0 (stabilizing, P ≥ 0),  L = PCᵀ,
+        W₋ = (A − LC, B − LD, C, D),   𝒜 = (A, L, C, I)
+
+The minimum-energy feedback reflects the unstable poles of A across the imaginary
+axis and keeps the stable ones; 𝒜 is all-pass (𝒜ᵀ(−s)𝒜(s) = I). Enns gives the
+D = 0 case; D only adds the −DK (−LD) terms. Continuous time.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import linalg
+from .systems import StateSpace, as_statespace
+
+__all__ = ["stable_spectral_factor"]
+
+
+def stable_spectral_factor(sys, *, side: str = "input") -> tuple[StateSpace, StateSpace]:
+    """Stable spectral factor ``W₋`` of a weighting and the all-pass ``𝒜`` linking them.
+
+    Parameters
+    ----------
+    sys : system
+        Continuous-time W(s), poles off the imaginary axis; (A, B) stabilizable for
+        ``side='input'``, (C, A) detectable for ``side='output'``.
+    side : {'input', 'output'}
+        ``'input'`` keeps ``W Wᴴ`` on the jω axis (input weightings, ``W = W₋ 𝒜``);
+        ``'output'`` keeps ``Wᴴ W`` (output weightings, ``W = 𝒜 W₋``).
+
+    Returns
+    -------
+    (W_minus, allpass) : (StateSpace, StateSpace)
+        W₋ has the stable poles of W and the mirror images of its unstable ones.
+        For a stable W, ``W₋ = W`` and ``𝒜 = I``.
+    """
+    if side not in ("input", "output"):
+        raise ValueError(f"side must be 'input' or 'output', got {side!r}")
+    w = as_statespace(sys)
+    if w.is_discrete:
+        raise ValueError("stable_spectral_factor is for continuous-time systems (dt=None)")
+    n = w.n
+    a, b, c, d = w.A, w.B, w.C, w.D
+    zeros = np.zeros((n, n))
+    if side == "input":
+        p = linalg.solve_continuous_are(a, b, zeros, np.eye(w.m))
+        k = b.T @ p
+        w_minus = StateSpace(a - b @ k, b, c - d @ k, d)
+        allpass = StateSpace(a, b, k, np.eye(w.m))
+    else:
+        p = linalg.solve_continuous_are(a.T, c.T, zeros, np.eye(w.p))
+        ell = p @ c.T
+        w_minus = StateSpace(a - ell @ c, b - ell @ d, c, d)
+        allpass = StateSpace(a, ell, c, np.eye(w.p))
+    return w_minus, allpass

@@ -1,0 +1,73 @@
+"""Stable spectral factors (Enns Table IV.6): the product on the jω axis is preserved."""
+
+import numpy as np
+import pytest
+
+import gramian
+from gramian import StateSpace
+
+from conftest import random_matrix, rel
+
+W = np.logspace(-2, 2, 25)
+
+
+def unstable_weight(rng, n=8, m=2, p=3):
+    a = random_matrix(rng, n) / np.sqrt(n)
+    a += 0.05 * np.eye(n)  # keep the poles off the axis
+    return StateSpace(a, random_matrix(rng, n, m), random_matrix(rng, p, n), random_matrix(rng, p, m))
+
+
+def responses(sys):
+    return sys.freqresp(W)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_input_side(seed):
+    w = unstable_weight(np.random.default_rng(seed))
+    wm, ap = gramian.stable_spectral_factor(w, side="input")
+    assert wm.is_stable()
+    g, gm, ga = responses(w), responses(wm), responses(ap)
+    prod = g @ g.conj().transpose(0, 2, 1)
+    prod_m = gm @ gm.conj().transpose(0, 2, 1)
+    assert rel(prod_m, prod) < 1e-9
+    assert rel(gm @ ga, g) < 1e-9  # W = W₋ 𝒜
+    eye = np.broadcast_to(np.eye(w.m), ga.shape)
+    assert rel(ga.conj().transpose(0, 2, 1) @ ga, eye) < 1e-9  # all-pass
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_output_side(seed):
+    w = unstable_weight(np.random.default_rng(seed))
+    wm, ap = gramian.stable_spectral_factor(w, side="output")
+    assert wm.is_stable()
+    g, gm, ga = responses(w), responses(wm), responses(ap)
+    prod = g.conj().transpose(0, 2, 1) @ g
+    prod_m = gm.conj().transpose(0, 2, 1) @ gm
+    assert rel(prod_m, prod) < 1e-9
+    assert rel(ga @ gm, g) < 1e-9  # W = 𝒜 W₋
+    eye = np.broadcast_to(np.eye(w.p), ga.shape)
+    assert rel(ga @ ga.conj().transpose(0, 2, 1), eye) < 1e-9
+
+
+def test_poles_are_mirrored():
+    # W = 1/(s − 2) · 1/(s + 3): the factor has poles −2, −3
+    w = StateSpace(np.diag([2.0, -3.0]), [[1.0], [1.0]], [[1.0, -1.0]])
+    wm, _ = gramian.stable_spectral_factor(w)
+    assert np.allclose(np.sort(wm.poles().real), [-3.0, -2.0])
+    assert abs(wm(2.0j)[0, 0]) == pytest.approx(abs(w(2.0j)[0, 0]), rel=1e-12)
+
+
+def test_stable_weight_is_its_own_factor(rng):
+    a = random_matrix(rng, 6) / np.sqrt(6) - 2 * np.eye(6)
+    w = StateSpace(a, random_matrix(rng, 6, 2), random_matrix(rng, 2, 6))
+    wm, ap = gramian.stable_spectral_factor(w)
+    assert rel(responses(wm), responses(w)) < 1e-10
+    assert rel(responses(ap), np.broadcast_to(np.eye(2), (len(W), 2, 2))) < 1e-10
+
+
+def test_bad_input():
+    w = StateSpace([[1.0]], [[1.0]], [[1.0]])
+    with pytest.raises(ValueError, match="side"):
+        gramian.stable_spectral_factor(w, side="left")
+    with pytest.raises(ValueError, match="continuous"):
+        gramian.stable_spectral_factor(StateSpace([[0.5]], [[1.0]], [[1.0]], dt=1.0))
