@@ -13,8 +13,10 @@ from ._core import __version__
 from .lqg import lqg_bt, lqg_characteristic_values
 from .norms import h2_norm, hinf_norm
 from .reduction import Reduction, balanced_truncation, hsv, singular_perturbation
+from .shifted import shifted_bt
 from .spectral import stable_spectral_factor
 from .systems import StateSpace, as_statespace
+from .unstable import additive_decomposition, unstable_bt
 
 __all__ = [
     "StateSpace",
@@ -23,6 +25,9 @@ __all__ = [
     "hsv",
     "balanced_truncation",
     "singular_perturbation",
+    "unstable_bt",
+    "shifted_bt",
+    "additive_decomposition",
     "lqg_bt",
     "lqg_characteristic_values",
     "stable_spectral_factor",

@@ -3,6 +3,7 @@
 
 mod balance;
 mod convert;
+mod decompose;
 mod errors;
 mod linalg;
 mod riccati;
@@ -16,5 +17,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     linalg::register(m)?;
     riccati::register(m)?;
     systems::register(m)?;
+    decompose::register(m)?;
     balance::register(m)
 }
