@@ -35,3 +35,24 @@ def test_reduce_reports_bad_input(tmp_path, capsys):
     assert "no matrix B, C" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         main(["reduce", "example:enns"])  # neither --order nor --tol
+
+
+@pytest.mark.parametrize("method, name", [("shifted", "shifted_bt"), ("lqg", "lqg_bt")])
+def test_reduce_marginally_stable_arm(method, name, capsys):
+    assert main(["reduce", "example:arm", "--order", "2", "--method", method]) == 0
+    text = capsys.readouterr().out
+    assert name in text and "order 2" in text
+    # the arm's double pole at 0 stays in the error realization: reported on a grid
+    assert "frequencies" in text
+
+
+def test_reduce_unstable_model(tmp_path, capsys):
+    rng = np.random.default_rng(3)
+    a = rng.standard_normal((12, 12)) / np.sqrt(12)
+    model = tmp_path / "u.npz"
+    save_model(model, gramian.StateSpace(a, rng.standard_normal((12, 2)), rng.standard_normal((2, 12))))
+    n_unstable = int(np.sum(np.linalg.eigvals(a).real > 0))
+    assert main(["reduce", str(model), "--order", str(n_unstable + 2), "--method", "unstable"]) == 0
+    assert "unstable_bt" in capsys.readouterr().out
+    assert main(["reduce", str(model), "--order", "0", "--method", "unstable"]) == 2
+    assert "unstable" in capsys.readouterr().err

@@ -17,6 +17,9 @@ _METHODS = {
     "bt": ("balanced_truncation", {"method": "sqrt"}),
     "balfree": ("balanced_truncation", {"method": "balfree"}),
     "spa": ("singular_perturbation", {}),
+    "unstable": ("unstable_bt", {}),
+    "shifted": ("shifted_bt", {}),
+    "lqg": ("lqg_bt", {}),
 }
 
 
@@ -34,7 +37,7 @@ def _reduce(args: argparse.Namespace) -> int:
 
     import numpy as np
 
-    from . import reduction
+    import gramian
     from .demo import error_system
     from .norms import hinf_norm
 
@@ -46,8 +49,8 @@ def _reduce(args: argparse.Namespace) -> int:
     name, kwargs = _METHODS[args.method]
     t0 = time.perf_counter()
     try:
-        red = getattr(reduction, name)(sys_full, args.order, tol=args.tol, **kwargs)
-    except ValueError as exc:
+        red = getattr(gramian, name)(sys_full, args.order, tol=args.tol, **kwargs)
+    except (ValueError, np.linalg.LinAlgError) as exc:
         print(f"gramian reduce: {exc}", file=sys.stderr)
         return 2
     elapsed = time.perf_counter() - t0
@@ -61,8 +64,16 @@ def _reduce(args: argparse.Namespace) -> int:
     for warning in red.info.get("warnings", []):
         print(f"warning: {warning}")
     if not args.no_error:
-        err, peak = hinf_norm(error_system(sys_full, red.sys))
-        print(f"‖G − G_r‖∞ = {err:.4e} (at ω = {peak:.4g} rad/s)")
+        err_sys = error_system(sys_full, red.sys)
+        err, peak = hinf_norm(err_sys)
+        if np.isfinite(err):
+            print(f"‖G − G_r‖∞ = {err:.4e} (at ω = {peak:.4g} rad/s)")
+        else:
+            w = _frequency_grid(sys_full)
+            sigma = np.linalg.norm(err_sys.freqresp(w), ord=2, axis=(1, 2))
+            k = int(np.argmax(sigma))
+            print(f"max σ(G − G_r) over {len(w)} frequencies = {sigma[k]:.4e} (at ω = {w[k]:.4g} "
+                  "rad/s; the error realization is unstable, so no H∞ norm)")
     if args.out:
         from .io import save_model
 
@@ -74,9 +85,7 @@ def _reduce(args: argparse.Namespace) -> int:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
-        poles = np.abs(sys_full.poles())
-        lo, hi = np.log10(max(poles.min(), 1e-6)) - 1, np.log10(max(poles.max(), 1e-5)) + 1
-        w = np.logspace(lo, hi, 1000) if sys_full.dt is None else np.linspace(0, np.pi / sys_full.dt, 1000)
+        w = _frequency_grid(sys_full)
         fig, ax = plt.subplots(figsize=(7, 4))
         ax.loglog(w, np.abs(sys_full.freqresp(w)[:, 0, 0]), label=f"full (n = {sys_full.n})")
         ax.loglog(w, np.abs(red.sys.freqresp(w)[:, 0, 0]), "--", label=f"{red.method} (r = {red.order})")
@@ -89,6 +98,20 @@ def _reduce(args: argparse.Namespace) -> int:
         plt.close(fig)
         print(f"wrote {args.plot}")
     return 0
+
+
+def _frequency_grid(sys_full, points: int = 1000):
+    """Frequencies spanning the pole magnitudes (continuous) or up to Nyquist (discrete)."""
+    import numpy as np
+
+    if sys_full.dt is not None:
+        return np.linspace(0, np.pi / sys_full.dt, points)
+    poles = np.abs(sys_full.poles())
+    poles = poles[poles > 0]
+    if poles.size == 0:
+        return np.logspace(-3, 3, points)
+    lo, hi = np.log10(max(poles.min(), 1e-6)) - 1, np.log10(max(poles.max(), 1e-5)) + 1
+    return np.logspace(lo, hi, points)
 
 
 def _bench(args: argparse.Namespace) -> int:
