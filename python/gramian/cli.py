@@ -57,7 +57,7 @@ def _reduce(args: argparse.Namespace) -> int:
     print(f"{args.model}: n = {sys_full.n}, {sys_full.m} inputs, {sys_full.p} outputs")
     print(f"method {red.method}: order {red.order} in {elapsed:.3f} s")
     if red.hsv is not None:
-        print("Hankel singular values: " + "  ".join(f"{v:.4g}" for v in red.hsv[:10])
+        print("singular values truncated on (Reduction.hsv): " + "  ".join(f"{v:.4g}" for v in red.hsv[:10])
               + (" ..." if len(red.hsv) > 10 else ""))
     if red.error_bound is not None:
         print(f"a-priori error bound: {red.error_bound:.4e}")
