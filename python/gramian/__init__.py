@@ -10,9 +10,11 @@ returns a :class:`Reduction`.
 from . import exceptions, linalg
 from ._backend import scipy_backend
 from ._core import __version__
+from .lqg import lqg_bt, lqg_characteristic_values
 from .norms import h2_norm, hinf_norm
 from .reduction import Reduction, balanced_truncation, hsv, singular_perturbation
 from .shifted import shifted_bt
+from .spectral import stable_spectral_factor
 from .systems import StateSpace, as_statespace
 from .unstable import additive_decomposition, unstable_bt
 
@@ -26,6 +28,9 @@ __all__ = [
     "unstable_bt",
     "shifted_bt",
     "additive_decomposition",
+    "lqg_bt",
+    "lqg_characteristic_values",
+    "stable_spectral_factor",
     "h2_norm",
     "hinf_norm",
     "linalg",
