@@ -33,7 +33,12 @@ def transfer_function(sys_):
 
 
 def main(argv: list[str]) -> int:
-    plot_file = argv[1] if len(argv) > 1 else "one_link_arm.png"
+    import argparse
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("plot_file", nargs="?", default="one_link_arm.png",
+                        help="where to write the step-response plot (default: %(default)s)")
+    plot_file = parser.parse_args(argv[1:]).plot_file
     arm = flexible_arm()
     print(f"full model: order {arm.n}, poles {np.array2string(np.sort_complex(arm.poles()), precision=2)}")
 
