@@ -171,11 +171,13 @@ def _riccati_cases(rng: np.random.Generator, sizes=(300, 800)) -> Iterator[Case]
 
 
 def _reduction_cases(rng: np.random.Generator) -> Iterator[Case]:
-    """Balanced truncation (iss1R, random n = 800) and H∞ norm (n = 400) vs SLICOT."""
+    """Balanced truncation (iss1R, random n = 800), unstable_bt (random n = 400) and the
+    H∞ norm (n = 400) vs SLICOT."""
     from .io import load_model
     from .norms import hinf_norm
     from .reduction import balanced_truncation
     from .systems import StateSpace
+    from .unstable import unstable_bt
 
     slycot = _optional("slycot")
     control = _optional("control") if slycot else None
@@ -201,6 +203,24 @@ def _reduction_cases(rng: np.random.Generator) -> Iterator[Case]:
             return float(np.max(np.abs(hsv[k] - ref_hsv[k]) / ref_hsv[k]))
         yield Case("balanced_truncation r=10", label, lambda g=g: balanced_truncation(g, 10),
                    {"SLICOT AB09AD (slycot)": ab09ad}, accuracy)
+
+    n = 400
+    a = rng.standard_normal((n, n)) / np.sqrt(n) - 0.9 * np.eye(n)  # a few unstable poles
+    g = StateSpace(a, rng.standard_normal((n, 3)), rng.standard_normal((3, n)))
+    n_unstable = int(np.sum(np.linalg.eigvals(a).real >= 0))
+
+    def ab09md(g=g):
+        *_, ns, hsv = slycot.ab09md("C", "B", "N", g.n, g.m, g.p, g.A.copy(), g.B.copy(), g.C.copy(),
+                                    alpha=0.0, nr=n_unstable + 10, tol=0.0)
+        return hsv[:ns]
+    ref_hsv = ab09md()
+
+    def unstable_accuracy(out, ref_hsv=ref_hsv):
+        hsv = out.hsv if hasattr(out, "hsv") else out
+        k = ref_hsv > 1e-10 * ref_hsv[0]
+        return float(np.max(np.abs(hsv[k] - ref_hsv[k]) / ref_hsv[k]))
+    yield Case("unstable_bt r=n_u+10", f"random ({n})", lambda g=g: unstable_bt(g, n_unstable + 10),
+               {"SLICOT AB09MD (slycot)": ab09md}, unstable_accuracy)
 
     n = 400
     a = stable_matrix(n, rng)
@@ -279,7 +299,7 @@ def run(sizes=(200, 500, 1000), repeat: int = 3, only=None) -> int:
         for case in _riccati_cases(rng):
             if wanted(case.kernel):
                 _report(case, repeat)
-    if wanted("balanced_truncation") or wanted("hinf_norm"):
+    if wanted("balanced_truncation") or wanted("hinf_norm") or wanted("unstable_bt"):
         for case in _reduction_cases(rng):
             if wanted(case.kernel):
                 _report(case, repeat)
