@@ -80,3 +80,75 @@ def test_flexible_structure_norm_against_slycot():
     g = examples.flexible_structure(modes=30)
     norm, _ = gramian.hinf_norm(g)
     assert norm == pytest.approx(control.norm(g.to_control(), "inf"), rel=1e-8)
+
+
+def _modal_system(rng, freqs, zetas, m, p):
+    """Block-diagonal sum of lightly damped second-order modes, random gains (MIMO)."""
+    n = 2 * len(freqs)
+    a = np.zeros((n, n))
+    for k, (w, z) in enumerate(zip(freqs, zetas)):
+        a[2 * k:2 * k + 2, 2 * k:2 * k + 2] = [[0.0, 1.0], [-w**2, -2 * z * w]]
+    q = np.linalg.qr(random_matrix(rng, n))[0]  # hide the modal structure
+    return StateSpace(q @ a @ q.T, q @ random_matrix(rng, n, m), random_matrix(rng, p, n) @ q.T)
+
+
+def _grid_max(g, centres, width):
+    """max σ_max(G(jω)) on fine grids around each centre (relative half-width)."""
+    grid = np.concatenate([np.linspace(w * (1 - width), w * (1 + width), 4001) for w in centres])
+    return max(np.linalg.norm(x, 2) for x in g.freqresp(grid))
+
+
+def _check_attained_and_maximal(g, centres, width):
+    norm, peak = gramian.hinf_norm(g)
+    assert np.linalg.norm(g(1j * peak), 2) == pytest.approx(norm, rel=1e-12)
+    assert _grid_max(g, centres, width) <= norm * (1 + 1e-9)
+    return norm, peak
+
+
+def test_many_lightly_damped_peaks():
+    # 25 modes with damping 1e-3 .. 1e-4: the largest of many sharp resonances.
+    rng = np.random.default_rng(7)
+    freqs = np.sort(rng.uniform(0.5, 50.0, 25))
+    zetas = 10 ** rng.uniform(-4, -3, 25)
+    g = _modal_system(rng, freqs, zetas, 2, 3)
+    norm, peak = _check_attained_and_maximal(g, freqs, 5e-3)
+    assert np.min(np.abs(freqs - peak) / freqs) < 2e-3  # at one of the resonances
+    control = pytest.importorskip("control")
+    pytest.importorskip("slycot")
+    ref = control.norm(g.to_control(), "inf")
+    assert ref * (1 - 1e-9) <= norm <= ref * (1 + 1e-6)
+
+
+def test_peaks_close_together():
+    # Two resonances 0.1 % apart, damping 1e-4: their peaks are resolved separately.
+    rng = np.random.default_rng(8)
+    freqs, zetas = np.array([1.0, 1.001, 3.0]), np.array([1e-4, 1e-4, 1e-2])
+    g = _modal_system(rng, freqs, zetas, 1, 2)
+    _check_attained_and_maximal(g, freqs, 2e-3)
+
+
+def test_peak_at_dc_and_at_infinity():
+    rng = np.random.default_rng(9)
+    a = stable_matrix(rng, 30)
+    b, c = random_matrix(rng, 30, 2), random_matrix(rng, 2, 30)
+    # A well-damped system: σ_max peaks at DC (σ_max is even in ω).
+    norm, peak = gramian.hinf_norm(StateSpace(a, b, c))
+    g0 = np.linalg.norm(c @ np.linalg.solve(-a, b), 2)
+    assert norm >= g0 * (1 - 1e-15)
+    if peak == 0.0:
+        assert norm == pytest.approx(g0, rel=1e-14)
+    # A feedthrough larger than the dynamics: the norm is ‖D‖, attained at infinity.
+    d = 1e3 * np.linalg.norm(c @ np.linalg.solve(-a, b), 2) * np.eye(2)
+    norm, peak = gramian.hinf_norm(StateSpace(a, b, c, d))
+    assert np.isinf(peak) or norm > 1e3 * g0
+    grid = np.logspace(-3, 4, 500)
+    assert max(np.linalg.norm(x, 2) for x in StateSpace(a, b, c, d).freqresp(grid)) <= norm * (1 + 1e-12)
+
+
+def test_lightly_damped_mimo_against_slycot():
+    control = pytest.importorskip("control")
+    pytest.importorskip("slycot")
+    g = examples.flexible_structure(modes=60)
+    norm, peak = gramian.hinf_norm(g)
+    assert np.linalg.norm(g(1j * peak), 2) == pytest.approx(norm, rel=1e-12)
+    assert norm == pytest.approx(control.norm(g.to_control(), "inf"), rel=1e-8)

@@ -8,10 +8,11 @@
 //!        [ γ Cᵀ S⁻¹ C            −(A − B R⁻¹ Dᵀ C)ᵀ ]    S = DDᵀ − γ² I
 //! ```
 //!
-//! Starting from a lower bound γ_lb (DC, the most resonant pole, infinity), each
-//! step takes γ = (1 + 2 tol) γ_lb, finds the imaginary eigenvalues of H(γ), and
-//! raises γ_lb to the largest σ_max(G(jω)) at the midpoints of the intervals they
-//! bound. No imaginary eigenvalue means ‖G‖∞ < γ: the result satisfies
+//! Starting from a lower bound γ_lb (the best of σ_max(G(jω)) at DC, the least
+//! damped poles' frequencies and a frequency grid, locally maximized; and ‖D‖ at
+//! infinity), each step takes γ = (1 + 2 tol) γ_lb, finds the imaginary
+//! eigenvalues of H(γ), and raises γ_lb to the largest σ_max(G(jω)) found in the
+//! intervals they bound (at the midpoint, then by a local maximization). No imaginary eigenvalue means ‖G‖∞ < γ: the result satisfies
 //! `γ_lb ≤ ‖G‖∞ ≤ (1 + 2 tol) γ_lb`. Convergence is quadratic.
 //!
 //! | here | SLICOT |
@@ -20,6 +21,9 @@
 
 use crate::error::{GramianError, Result};
 use crate::frequency::TransferEvaluator;
+use faer::diag::Diag;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::evd::{evd_real, evd_scratch, ComputeEigenvectors};
 use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::Solve;
 use faer::{c64, Accum, Mat, MatRef, Par};
@@ -44,20 +48,15 @@ pub fn hinf_norm(
         )));
     }
     let g = TransferEvaluator::new(a, b, c, d, par)?;
-    if g.poles().iter().any(|p| p.re >= 0.0) {
+    let poles = g.poles();
+    if poles.iter().any(|p| p.re >= 0.0) {
         return Ok((f64::INFINITY, f64::NAN));
     }
     let sigma = |w: f64| sigma_max(g.eval(c64::new(0.0, w)).as_ref());
+    let (mut gamma_lb, mut peak) = initial_bound(&g, &poles, &sigma);
     let d_norm = sigma_max(d);
-
-    let mut gamma_lb = d_norm;
-    let mut peak = f64::INFINITY;
-    for w in initial_frequencies(&g.poles()) {
-        let s = sigma(w);
-        if s > gamma_lb {
-            gamma_lb = s;
-            peak = w;
-        }
+    if d_norm >= gamma_lb {
+        (gamma_lb, peak) = (d_norm, f64::INFINITY);
     }
     if gamma_lb == 0.0 {
         return Ok((0.0, 0.0));
@@ -68,14 +67,18 @@ pub fn hinf_norm(
         if omegas.is_empty() {
             return Ok((gamma_lb, peak));
         }
-        let mids: Vec<f64> = if omegas.len() == 1 {
-            omegas.clone()
-        } else {
-            omegas.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect()
-        };
+        // σ_max > γ between consecutive crossings: the midpoints (Bruinsma–Steinbuch),
+        // then a local maximization inside each interval so that the next
+        // certification usually succeeds.
+        // An odd number of nonnegative crossings means σ_max > γ at DC (σ_max(G(jω))
+        // is even in ω).
+        let mut intervals: Vec<(f64, f64)> = omegas.windows(2).map(|w| (w[0], w[1])).collect();
+        if omegas.len() % 2 == 1 {
+            intervals.push((0.0, omegas[0]));
+        }
         let mut improved = false;
-        for w in mids {
-            let s = sigma(w);
+        for (lo, hi) in intervals {
+            let (s, w) = local_max(&sigma, lo, 0.5 * (lo + hi), hi);
             if s > gamma_lb {
                 gamma_lb = s;
                 peak = w;
@@ -91,26 +94,105 @@ pub fn hinf_norm(
     )))
 }
 
-/// DC and the frequency of the most lightly damped pole (Bruinsma–Steinbuch),
-/// plus the imaginary parts of a few poles.
-fn initial_frequencies(poles: &[c64]) -> Vec<f64> {
-    let mut out = vec![0.0];
-    if poles.is_empty() {
-        return out;
+/// Number of the least damped poles whose frequencies seed the lower bound.
+const POLE_CANDIDATES: usize = 24;
+/// Points of the logarithmic frequency grid spanning the poles' magnitudes.
+const GRID_POINTS: usize = 24;
+/// Local maxima of the sampled values refined by [`local_max`].
+const REFINED_MAXIMA: usize = 3;
+
+/// A lower bound `(σ_max(G(jω)), ω)` attained at a finite ω: σ_max at DC, at the
+/// frequencies of the least damped poles and on a logarithmic grid, with the
+/// best local maxima refined. Each value costs one O(n²) evaluation, far less
+/// than a Hamiltonian eigenvalue solve, and a bound within `(1 + 2 tol)` of the
+/// norm lets the first certification succeed.
+fn initial_bound(g: &TransferEvaluator, poles: &[c64], sigma: &impl Fn(f64) -> f64) -> (f64, f64) {
+    let mut upper: Vec<&c64> = poles.iter().filter(|p| p.im >= 0.0).collect();
+    let damping = |p: &c64| p.re.abs() / p.norm().max(f64::MIN_POSITIVE);
+    upper.sort_by(|x, y| damping(x).total_cmp(&damping(y)));
+    let mut freqs = vec![0.0];
+    for p in upper.iter().take(POLE_CANDIDATES) {
+        freqs.push(p.im);
+        freqs.push(p.norm());
     }
-    if poles.iter().all(|p| p.im == 0.0) {
-        out.push(poles.iter().map(|p| p.norm()).fold(f64::INFINITY, f64::min));
-    } else {
-        let resonance = |p: &c64| (p.im / p.re).abs() / p.norm().max(f64::MIN_POSITIVE);
-        let best = poles
-            .iter()
-            .copied()
-            .max_by(|x, y| resonance(x).total_cmp(&resonance(y)));
-        if let Some(p) = best {
-            out.push(p.norm());
+    let (lo, hi) = poles
+        .iter()
+        .map(|p| p.norm())
+        .fold((f64::INFINITY, 0.0f64), |(l, h), r| (l.min(r), h.max(r)));
+    if lo > 0.0 && hi.is_finite() {
+        let (l0, l1) = ((0.1 * lo).ln(), (10.0 * hi).ln());
+        for k in 0..GRID_POINTS {
+            freqs.push((l0 + (l1 - l0) * k as f64 / (GRID_POINTS - 1) as f64).exp());
         }
     }
-    out
+    freqs.retain(|w| w.is_finite() && *w >= 0.0);
+    freqs.sort_by(f64::total_cmp);
+    freqs.dedup();
+    let points: Vec<c64> = freqs.iter().map(|&w| c64::new(0.0, w)).collect();
+    let (p, m) = g.shape();
+    let values = g.eval_many(&points);
+    let sig: Vec<f64> = values
+        .chunks(p * m)
+        .map(|blk| sigma_max(MatRef::from_row_major_slice(blk, p, m)))
+        .collect();
+    // Local maxima of the sampled curve, best first.
+    let k = freqs.len();
+    let mut maxima: Vec<usize> = (0..k)
+        .filter(|&i| (i == 0 || sig[i] >= sig[i - 1]) && (i + 1 == k || sig[i] >= sig[i + 1]))
+        .collect();
+    maxima.sort_by(|&x, &y| sig[y].total_cmp(&sig[x]));
+    let mut best = (sig[maxima[0]], freqs[maxima[0]]);
+    // DC is a stationary point already (σ_max is even in ω).
+    for &i in maxima.iter().filter(|&&i| i > 0).take(REFINED_MAXIMA) {
+        let lo = if i == 0 { 0.0 } else { freqs[i - 1] };
+        let hi = if i + 1 == k {
+            2.0 * freqs[i]
+        } else {
+            freqs[i + 1]
+        };
+        let (s, w) = local_max(sigma, lo, freqs[i], hi);
+        if s > best.0 {
+            best = (s, w);
+        }
+    }
+    best
+}
+
+/// Largest number of golden-section steps of [`local_max`].
+const GOLDEN_STEPS: usize = 40;
+
+/// The largest `(σ(ω), ω)` seen by a golden-section search for a maximum of σ
+/// on `[lo, hi]`, `mid` being evaluated too.
+fn local_max(sigma: &impl Fn(f64) -> f64, lo: f64, mid: f64, hi: f64) -> (f64, f64) {
+    let inv_phi = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut a, mut b) = (lo, hi);
+    let mut best = (sigma(mid), mid);
+    let mut x1 = b - inv_phi * (b - a);
+    let mut x2 = a + inv_phi * (b - a);
+    let (mut f1, mut f2) = (sigma(x1), sigma(x2));
+    for _ in 0..GOLDEN_STEPS {
+        if f1.max(f2) > best.0 {
+            best = if f1 > f2 { (f1, x1) } else { (f2, x2) };
+        }
+        if b - a <= 1e-9 * b.abs() {
+            break;
+        }
+        if f1 >= f2 {
+            b = x2;
+            (x2, f2) = (x1, f1);
+            x1 = b - inv_phi * (b - a);
+            f1 = sigma(x1);
+        } else {
+            a = x1;
+            (x1, f1) = (x2, f2);
+            x2 = a + inv_phi * (b - a);
+            f2 = sigma(x2);
+        }
+    }
+    if f1.max(f2) > best.0 {
+        best = if f1 > f2 { (f1, x1) } else { (f2, x2) };
+    }
+    best
 }
 
 /// Sorted nonnegative ω with jω an eigenvalue of H(γ) (up to a relative
@@ -124,9 +206,7 @@ fn imaginary_eigenvalues(
     par: Par,
 ) -> Result<Vec<f64>> {
     let h = hamiltonian(a, b, c, d, gamma, par);
-    let eig = h.eigenvalues().map_err(|_| {
-        GramianError::NoConvergence("eigenvalues of the Hamiltonian did not converge".into())
-    })?;
+    let eig = eigenvalues(h.as_ref(), par)?;
     let mut omegas: Vec<f64> = eig
         .iter()
         .filter(|l| l.im >= 0.0 && l.re.abs() <= 1e-8 * l.norm().max(1.0))
@@ -134,6 +214,35 @@ fn imaginary_eigenvalues(
         .collect();
     omegas.sort_by(f64::total_cmp);
     Ok(omegas)
+}
+
+/// Eigenvalues of a real square matrix (Hessenberg reduction and Francis QR,
+/// neither Schur vectors nor the full Schur form).
+fn eigenvalues(h: MatRef<'_, f64>, par: Par) -> Result<Vec<c64>> {
+    let n = h.nrows();
+    let mut re = Diag::<f64>::zeros(n);
+    let mut im = Diag::<f64>::zeros(n);
+    let mut mem = MemBuffer::new(evd_scratch::<f64>(
+        n,
+        ComputeEigenvectors::No,
+        ComputeEigenvectors::No,
+        par,
+        Default::default(),
+    ));
+    evd_real(
+        h,
+        re.as_mut(),
+        im.as_mut(),
+        None,
+        None,
+        par,
+        MemStack::new(&mut mem),
+        Default::default(),
+    )
+    .map_err(|_| {
+        GramianError::NoConvergence("eigenvalues of the Hamiltonian did not converge".into())
+    })?;
+    Ok((0..n).map(|i| c64::new(re[i], im[i])).collect())
 }
 
 /// The Hamiltonian matrix H(γ) of the module documentation (γ > ‖D‖₂).
