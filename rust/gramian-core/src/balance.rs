@@ -15,7 +15,7 @@
 //! | [`Balancer::singular_perturbation`] | `AB09BD` |
 
 use crate::error::{require_system, GramianError, Result};
-use crate::hammarling::{lyapunov_factor_schur, lyapunov_factor_schur_transposed};
+use crate::hammarling::gramian_factors_schur;
 use crate::schur::real_schur;
 use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::Solve;
@@ -50,8 +50,11 @@ pub struct Balancer {
     c: Mat<f64>,
     d: Mat<f64>,
     discrete: bool,
-    lc: Mat<f64>,
-    lo: Mat<f64>,
+    /// Schur vectors of `A` and the Gramian factors in the Schur basis:
+    /// `Lc = Z Rc`, `Lo = Z Ro`.
+    z: Mat<f64>,
+    rc: Mat<f64>,
+    ro: Mat<f64>,
     /// Left/right singular vectors of `Loᵀ Lc` and its singular values (descending).
     u: Mat<f64>,
     v: Mat<f64>,
@@ -71,14 +74,14 @@ impl Balancer {
     ) -> Result<Self> {
         let (n, _, _) = require_system(a, b, c, d)?;
         let (t, z) = real_schur(a, par)?;
-        let lc = lyapunov_factor_schur(t.as_ref(), z.as_ref(), b, discrete, par)?;
-        let lo = lyapunov_factor_schur_transposed(t.as_ref(), z.as_ref(), c, discrete, par)?;
+        let (rc, ro) = gramian_factors_schur(t.as_ref(), z.as_ref(), b, c, discrete, par)?;
+        // Loᵀ Lc = Roᵀ Zᵀ Z Rc = Roᵀ Rc.
         let mut prod = Mat::<f64>::zeros(n, n);
         matmul(
             prod.as_mut(),
             Accum::Replace,
-            lo.transpose(),
-            lc.as_ref(),
+            ro.transpose(),
+            rc.as_ref(),
             1.0,
             par,
         );
@@ -89,8 +92,9 @@ impl Balancer {
             c: c.to_owned(),
             d: d.to_owned(),
             discrete,
-            lc,
-            lo,
+            z,
+            rc,
+            ro,
             u,
             v,
             hsv,
@@ -205,27 +209,29 @@ impl Balancer {
         Ok(())
     }
 
+    /// `Z (R X)`: the Gramian factor `Lc = Z Rc` (or `Lo = Z Ro`) times `X`.
+    fn factor_times(&self, r: &Mat<f64>, x: MatRef<'_, f64>, par: Par) -> Mat<f64> {
+        let n = self.z.nrows();
+        let mut rx = Mat::<f64>::zeros(n, x.ncols());
+        matmul(rx.as_mut(), Accum::Replace, r.as_ref(), x, 1.0, par);
+        let mut out = Mat::<f64>::zeros(n, x.ncols());
+        matmul(
+            out.as_mut(),
+            Accum::Replace,
+            self.z.as_ref(),
+            rx.as_ref(),
+            1.0,
+            par,
+        );
+        out
+    }
+
     fn square_root_basis(&self, r: usize, par: Par) -> (Mat<f64>, Mat<f64>) {
         let n = self.a.nrows();
         let scale: Vec<f64> = self.hsv[..r].iter().map(|s| 1.0 / s.sqrt()).collect();
-        let mut t = Mat::<f64>::zeros(n, r);
-        matmul(
-            t.as_mut(),
-            Accum::Replace,
-            self.lc.as_ref(),
-            self.v.as_ref().subcols(0, r),
-            1.0,
-            par,
-        );
-        let mut tit = Mat::<f64>::zeros(n, r); // Tiᵀ = Lo U₁ Σ₁^{-1/2}
-        matmul(
-            tit.as_mut(),
-            Accum::Replace,
-            self.lo.as_ref(),
-            self.u.as_ref().subcols(0, r),
-            1.0,
-            par,
-        );
+        let mut t = self.factor_times(&self.rc, self.v.as_ref().subcols(0, r), par);
+        // Tiᵀ = Lo U₁ Σ₁^{-1/2}
+        let mut tit = self.factor_times(&self.ro, self.u.as_ref().subcols(0, r), par);
         for (j, &s) in scale.iter().enumerate() {
             for i in 0..n {
                 t[(i, j)] *= s;
@@ -236,25 +242,8 @@ impl Balancer {
     }
 
     fn balancing_free_basis(&self, r: usize, par: Par) -> Result<(Mat<f64>, Mat<f64>)> {
-        let n = self.a.nrows();
-        let mut x = Mat::<f64>::zeros(n, r);
-        matmul(
-            x.as_mut(),
-            Accum::Replace,
-            self.lc.as_ref(),
-            self.v.as_ref().subcols(0, r),
-            1.0,
-            par,
-        );
-        let mut y = Mat::<f64>::zeros(n, r);
-        matmul(
-            y.as_mut(),
-            Accum::Replace,
-            self.lo.as_ref(),
-            self.u.as_ref().subcols(0, r),
-            1.0,
-            par,
-        );
+        let x = self.factor_times(&self.rc, self.v.as_ref().subcols(0, r), par);
+        let y = self.factor_times(&self.ro, self.u.as_ref().subcols(0, r), par);
         let t = x.qr().compute_thin_Q();
         let w = y.qr().compute_thin_Q();
         let mut wt = Mat::<f64>::zeros(r, r);

@@ -106,12 +106,43 @@ pub fn lyapunov_factor_schur_transposed(
     )
 }
 
-/// `L` from `Sᵀ W + W S + CᵀC = 0` (or the Stein analogue) and `X = Vᵀ W V`:
-/// `W = UᵀU` by the recursion, then `(U V)ᵀ(U V) = Rᵀ R` by QR.
-fn factor_from_triangular(
+/// Square-root factors of both Gramians in the Schur basis of `A = Z T Zᵀ`:
+/// `(Rc, Ro)` with `P = (Z Rc)(Z Rc)ᵀ` and `Q = (Z Ro)(Z Ro)ᵀ` (`P`, `Q` the
+/// controllability and observability Gramians of `(A, B, C)`, continuous or
+/// discrete). With the notation of the module documentation `Ro = Uᵀ` and
+/// `Rc = P Uᵀ`; they are not brought to triangular form in the original basis
+/// (no product with `Z`, no QR): balancing needs only `Roᵀ Rc` and products
+/// with a few columns.
+pub fn gramian_factors_schur(
+    t: MatRef<'_, f64>,
+    z: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+    discrete: bool,
+    par: Par,
+) -> Result<(Mat<f64>, Mat<f64>)> {
+    let n = check_schur(t, z, discrete)?;
+    require_shape(b, n, b.ncols(), "b")?;
+    require_shape(c, c.nrows(), n, "c")?;
+    require_finite(b, "b")?;
+    require_finite(c, "c")?;
+    let s = Mat::from_fn(n, n, |i, j| t[(n - 1 - j, n - 1 - i)]);
+    let mut ztb = Mat::zeros(n, b.ncols());
+    matmul(ztb.as_mut(), Accum::Replace, z.transpose(), b, 1.0, par);
+    let ct = Mat::from_fn(b.ncols(), n, |i, j| ztb[(n - 1 - j, i)]);
+    let uc = triangular_factor(s.as_ref(), ct, discrete, par)?;
+    let mut cz = Mat::zeros(c.nrows(), n);
+    matmul(cz.as_mut(), Accum::Replace, c, z, 1.0, par);
+    let uo = triangular_factor(t, cz, discrete, par)?;
+    let rc = Mat::from_fn(n, n, |i, j| uc[(j, n - 1 - i)]);
+    Ok((rc, uo.transpose().to_owned()))
+}
+
+/// Upper triangular `U` with `W = UᵀU` solving `Sᵀ W + W S + CᵀC = 0` (or the
+/// Stein analogue), `S` upper quasi-triangular.
+fn triangular_factor(
     s: MatRef<'_, f64>,
     c: Mat<f64>,
-    v: MatRef<'_, f64>,
     discrete: bool,
     par: Par,
 ) -> Result<Mat<f64>> {
@@ -127,7 +158,23 @@ fn factor_from_triangular(
     } else {
         c
     };
-    let u = recursion::factor(s, r, discrete, BLOCK, false, par)?.u;
+    Ok(recursion::factor(s, r, discrete, BLOCK, false, par)?.u)
+}
+
+/// `L` from `Sᵀ W + W S + CᵀC = 0` (or the Stein analogue) and `X = Vᵀ W V`:
+/// `W = UᵀU` by the recursion, then `(U V)ᵀ(U V) = Rᵀ R` by QR.
+fn factor_from_triangular(
+    s: MatRef<'_, f64>,
+    c: Mat<f64>,
+    v: MatRef<'_, f64>,
+    discrete: bool,
+    par: Par,
+) -> Result<Mat<f64>> {
+    let n = s.nrows();
+    if n == 0 || c.nrows() == 0 {
+        return Ok(Mat::zeros(n, n));
+    }
+    let u = triangular_factor(s, c, discrete, par)?;
     let mut uv = Mat::zeros(n, n);
     tri_matmul(
         uv.as_mut(),
