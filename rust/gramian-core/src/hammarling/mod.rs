@@ -126,14 +126,23 @@ pub fn gramian_factors_schur(
     require_shape(c, c.nrows(), n, "c")?;
     require_finite(b, "b")?;
     require_finite(c, "c")?;
-    let s = Mat::from_fn(n, n, |i, j| t[(n - 1 - j, n - 1 - i)]);
-    let mut ztb = Mat::zeros(n, b.ncols());
-    matmul(ztb.as_mut(), Accum::Replace, z.transpose(), b, 1.0, par);
-    let ct = Mat::from_fn(b.ncols(), n, |i, j| ztb[(n - 1 - j, i)]);
-    let uc = triangular_factor(s.as_ref(), ct, discrete, par)?;
-    let mut cz = Mat::zeros(c.nrows(), n);
-    matmul(cz.as_mut(), Accum::Replace, c, z, 1.0, par);
-    let uo = triangular_factor(t, cz, discrete, par)?;
+    // The two recursions are independent: run them as two tasks of rayon's pool
+    // (one after the other on a single thread).
+    let (uc, uo) = rayon::join(
+        || {
+            let s = Mat::from_fn(n, n, |i, j| t[(n - 1 - j, n - 1 - i)]);
+            let mut ztb = Mat::zeros(n, b.ncols());
+            matmul(ztb.as_mut(), Accum::Replace, z.transpose(), b, 1.0, par);
+            let ct = Mat::from_fn(b.ncols(), n, |i, j| ztb[(n - 1 - j, i)]);
+            triangular_factor(s.as_ref(), ct, discrete, par)
+        },
+        || {
+            let mut cz = Mat::zeros(c.nrows(), n);
+            matmul(cz.as_mut(), Accum::Replace, c, z, 1.0, par);
+            triangular_factor(t, cz, discrete, par)
+        },
+    );
+    let (uc, uo) = (uc?, uo?);
     let rc = Mat::from_fn(n, n, |i, j| uc[(j, n - 1 - i)]);
     Ok((rc, uo.transpose().to_owned()))
 }
