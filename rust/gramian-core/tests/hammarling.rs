@@ -4,7 +4,7 @@ use faer::linalg::solvers::DenseSolveCore;
 use faer::prelude::Solve;
 use faer::{Mat, MatRef, Par};
 use gramian_core::hammarling::{
-    lyapunov_factor, lyapunov_factor_schur, lyapunov_factor_schur_transposed,
+    gramian_factors_schur, lyapunov_factor, lyapunov_factor_schur, lyapunov_factor_schur_transposed,
 };
 use gramian_core::schur::real_schur;
 use gramian_core::GramianError;
@@ -597,6 +597,40 @@ fn observability_factor_matches_transposed_problem() {
             let l = lyapunov_factor_schur(t.as_ref(), z.as_ref(), b.as_ref(), discrete, Par::Seq)
                 .unwrap();
             assert!(residual(a.as_ref(), b.as_ref(), l.as_ref(), discrete) < 1e-14 * n as f64);
+        }
+    }
+}
+
+#[test]
+fn gramian_factors_in_schur_basis() {
+    // (Z Rc)(Z Rc)ᵀ and (Z Ro)(Z Ro)ᵀ are the two Gramians, continuous and discrete,
+    // with more and fewer inputs/outputs than states.
+    let mut rng = StdRng::seed_from_u64(31);
+    for &discrete in &[false, true] {
+        for &(n, m, p) in &[(9, 2, 3), (5, 7, 6), (40, 3, 1)] {
+            let a = stable(&mut rng, n, discrete);
+            let b = randn(&mut rng, n, m);
+            let c = randn(&mut rng, p, n);
+            let (t, z) = real_schur(a.as_ref(), Par::Seq).unwrap();
+            let (rc, ro) = gramian_factors_schur(
+                t.as_ref(),
+                z.as_ref(),
+                b.as_ref(),
+                c.as_ref(),
+                discrete,
+                Par::Seq,
+            )
+            .unwrap();
+            let lc = mul(z.as_ref(), rc.as_ref());
+            let lo = mul(z.as_ref(), ro.as_ref());
+            assert!(residual(a.as_ref(), b.as_ref(), lc.as_ref(), discrete) < 1e-13);
+            let (at, ct) = (a.transpose().to_owned(), c.transpose().to_owned());
+            assert!(residual(at.as_ref(), ct.as_ref(), lo.as_ref(), discrete) < 1e-13);
+            // Same Gramians as the triangular factors.
+            let l = lyapunov_factor_schur(t.as_ref(), z.as_ref(), b.as_ref(), discrete, Par::Seq)
+                .unwrap();
+            let diff = mul(lc.as_ref(), lc.transpose()) - mul(l.as_ref(), l.transpose());
+            assert!(fro(diff.as_ref()) <= 1e-12 * fro(l.as_ref()).powi(2));
         }
     }
 }
