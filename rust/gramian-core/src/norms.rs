@@ -76,16 +76,19 @@ pub fn hinf_norm(
         if omegas.len() % 2 == 1 {
             intervals.push((0.0, omegas[0]));
         }
-        let mut improved = false;
+        // In exact arithmetic σ_max exceeds γ inside these intervals. If no value
+        // above γ is found, the crossings are rounding artifacts of a nearly double
+        // eigenvalue at the peak (σ_max ≈ γ there): stop.
+        let mut confirmed = false;
         for (lo, hi) in intervals {
             let (s, w) = local_max(&sigma, lo, 0.5 * (lo + hi), hi);
             if s > gamma_lb {
                 gamma_lb = s;
                 peak = w;
-                improved = true;
             }
+            confirmed |= s > gamma * (1.0 + 8.0 * f64::EPSILON);
         }
-        if !improved {
+        if !confirmed {
             return Ok((gamma_lb, peak));
         }
     }
@@ -94,8 +97,15 @@ pub fn hinf_norm(
     )))
 }
 
-/// Number of the least damped poles whose frequencies seed the lower bound.
-const POLE_CANDIDATES: usize = 24;
+/// Largest number of poles whose frequencies `Im p` seed the lower bound, the
+/// least damped first (all resonant ones for n ≤ 2000: n evaluations of O(n²)
+/// cost less than one Hamiltonian solve).
+const POLE_CANDIDATES: usize = 1000;
+/// Poles with a damping ratio `|Re p| / |p|` below this are resonant candidates;
+/// better damped ones give broad peaks that the grid finds.
+const RESONANT_DAMPING: f64 = 0.3;
+/// The least damped poles whose modulus `|p|` is a candidate too.
+const REFINED_POLES: usize = 24;
 /// Points of the logarithmic frequency grid spanning the poles' magnitudes.
 const GRID_POINTS: usize = 24;
 /// Local maxima of the sampled values refined by [`local_max`].
@@ -111,9 +121,13 @@ fn initial_bound(g: &TransferEvaluator, poles: &[c64], sigma: &impl Fn(f64) -> f
     let damping = |p: &c64| p.re.abs() / p.norm().max(f64::MIN_POSITIVE);
     upper.sort_by(|x, y| damping(x).total_cmp(&damping(y)));
     let mut freqs = vec![0.0];
-    for p in upper.iter().take(POLE_CANDIDATES) {
-        freqs.push(p.im);
-        freqs.push(p.norm());
+    for (k, p) in upper.iter().enumerate().take(POLE_CANDIDATES) {
+        if damping(p) < RESONANT_DAMPING {
+            freqs.push(p.im);
+        }
+        if k < REFINED_POLES {
+            freqs.push(p.norm());
+        }
     }
     let (lo, hi) = poles
         .iter()
