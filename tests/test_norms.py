@@ -94,8 +94,8 @@ def _modal_system(rng, freqs, zetas, m, p):
 
 def _grid_max(g, centres, width):
     """max σ_max(G(jω)) on fine grids around each centre (relative half-width)."""
-    grid = np.concatenate([np.linspace(w * (1 - width), w * (1 + width), 4001) for w in centres])
-    return max(np.linalg.norm(x, 2) for x in g.freqresp(grid))
+    grid = np.concatenate([np.linspace(w * (1 - width), w * (1 + width), 401) for w in centres])
+    return float(np.max(np.linalg.svd(np.asarray(g.freqresp(grid)), compute_uv=False)))
 
 
 def _check_attained_and_maximal(g, centres, width):
@@ -105,11 +105,13 @@ def _check_attained_and_maximal(g, centres, width):
     return norm, peak
 
 
-def test_many_lightly_damped_peaks():
-    # 25 modes with damping 1e-3 .. 1e-4: the largest of many sharp resonances.
+@pytest.mark.parametrize("modes", [25, 90])
+def test_many_lightly_damped_peaks(modes):
+    # Modes with damping 1e-4 .. 1e-3: the largest of many sharp resonances (with 90
+    # modes it is not at one of the least damped poles).
     rng = np.random.default_rng(7)
-    freqs = np.sort(rng.uniform(0.5, 50.0, 25))
-    zetas = 10 ** rng.uniform(-4, -3, 25)
+    freqs = np.sort(rng.uniform(0.5, 50.0, modes))
+    zetas = 10 ** rng.uniform(-4, -3, modes)
     g = _modal_system(rng, freqs, zetas, 2, 3)
     norm, peak = _check_attained_and_maximal(g, freqs, 5e-3)
     assert np.min(np.abs(freqs - peak) / freqs) < 2e-3  # at one of the resonances
