@@ -30,6 +30,9 @@ use faer::{c64, Accum, Mat, MatRef, Par};
 
 /// Largest number of level-set steps (convergence takes a handful).
 const MAX_STEPS: usize = 60;
+/// Below this order the Hamiltonian's eigenvalues are computed on one thread
+/// (measured faster at 2n = 800 on two cores: 0.40 s against 0.52 s).
+const PARALLEL_EIGENVALUES_MIN: usize = 1500;
 
 /// `(‖G‖∞, ω_peak)` of a continuous-time system (`ω_peak = ∞` when the norm is
 /// `‖D‖₂`, attained at infinite frequency); `(∞, NaN)` when `A` has an eigenvalue
@@ -220,7 +223,12 @@ fn imaginary_eigenvalues(
     par: Par,
 ) -> Result<Vec<f64>> {
     let h = hamiltonian(a, b, c, d, gamma, par);
-    let eig = eigenvalues(h.as_ref(), par)?;
+    let eig_par = if h.nrows() < PARALLEL_EIGENVALUES_MIN {
+        Par::Seq
+    } else {
+        par
+    };
+    let eig = eigenvalues(h.as_ref(), eig_par)?;
     let mut omegas: Vec<f64> = eig
         .iter()
         .filter(|l| l.im >= 0.0 && l.re.abs() <= 1e-8 * l.norm().max(1.0))
