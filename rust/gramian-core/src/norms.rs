@@ -8,12 +8,14 @@
 //!        [ γ Cᵀ S⁻¹ C            −(A − B R⁻¹ Dᵀ C)ᵀ ]    S = DDᵀ − γ² I
 //! ```
 //!
-//! Starting from a lower bound γ_lb (the best of σ_max(G(jω)) at DC, the least
-//! damped poles' frequencies and a frequency grid, locally maximized; and ‖D‖ at
-//! infinity), each step takes γ = (1 + 2 tol) γ_lb, finds the imaginary
+//! Starting from a lower bound γ_lb (the best of σ_max(G(jω)) at DC, at the
+//! resonant poles' frequencies and on a frequency grid, locally maximized; and
+//! ‖D‖ at infinity), each step takes γ = (1 + 2 tol) γ_lb, finds the imaginary
 //! eigenvalues of H(γ), and raises γ_lb to the largest σ_max(G(jω)) found in the
-//! intervals they bound (at the midpoint, then by a local maximization). No imaginary eigenvalue means ‖G‖∞ < γ: the result satisfies
-//! `γ_lb ≤ ‖G‖∞ ≤ (1 + 2 tol) γ_lb`. Convergence is quadratic.
+//! intervals they bound (at the midpoint, then by a local maximization). No
+//! imaginary eigenvalue means ‖G‖∞ < γ: the result satisfies
+//! `γ_lb ≤ ‖G‖∞ ≤ (1 + 2 tol) γ_lb`. Convergence is quadratic; the initial bound
+//! usually makes the first test succeed.
 //!
 //! | here | SLICOT |
 //! | --- | --- |
