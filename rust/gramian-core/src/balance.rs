@@ -15,7 +15,7 @@
 //! | [`Balancer::singular_perturbation`] | `AB09BD` |
 
 use crate::error::{require_system, GramianError, Result};
-use crate::hammarling::{lyapunov_factor_schur, lyapunov_factor_schur_transposed};
+use crate::hammarling::gramian_factors_schur;
 use crate::schur::real_schur;
 use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::Solve;
@@ -50,8 +50,11 @@ pub struct Balancer {
     c: Mat<f64>,
     d: Mat<f64>,
     discrete: bool,
-    lc: Mat<f64>,
-    lo: Mat<f64>,
+    /// An orthogonal basis `Z` (the Schur vectors of `A`, or `I` for given Gramians)
+    /// and the Gramian factors in it: `Lc = Z Rc`, `Lo = Z Ro`.
+    z: Mat<f64>,
+    rc: Mat<f64>,
+    ro: Mat<f64>,
     /// Left/right singular vectors of `Loᵀ Lc` and its singular values (descending).
     u: Mat<f64>,
     v: Mat<f64>,
@@ -71,9 +74,8 @@ impl Balancer {
     ) -> Result<Self> {
         require_system(a, b, c, d)?;
         let (t, z) = real_schur(a, par)?;
-        let lc = lyapunov_factor_schur(t.as_ref(), z.as_ref(), b, discrete, par)?;
-        let lo = lyapunov_factor_schur_transposed(t.as_ref(), z.as_ref(), c, discrete, par)?;
-        Self::from_factors(a, b, c, d, discrete, lc, lo, par)
+        let (rc, ro) = gramian_factors_schur(t.as_ref(), z.as_ref(), b, c, discrete, par)?;
+        Self::from_factors(a, b, c, d, discrete, z, rc, ro, par)
     }
 
     /// Balancing data from two given symmetric positive semidefinite "Gramians":
@@ -97,9 +99,11 @@ impl Balancer {
         crate::error::require_shape(q, n, n, "Q")?;
         let lc = psd_factor(p, "P")?;
         let lo = psd_factor(q, "Q")?;
-        Self::from_factors(a, b, c, d, discrete, lc, lo, par)
+        Self::from_factors(a, b, c, d, discrete, Mat::identity(n, n), lc, lo, par)
     }
 
+    /// Balancing data from factors `Lc = Z Rc` and `Lo = Z Ro` (`Z` orthogonal):
+    /// `Loᵀ Lc = Roᵀ Zᵀ Z Rc = Roᵀ Rc`.
     #[allow(clippy::too_many_arguments)]
     fn from_factors(
         a: MatRef<'_, f64>,
@@ -107,8 +111,9 @@ impl Balancer {
         c: MatRef<'_, f64>,
         d: MatRef<'_, f64>,
         discrete: bool,
-        lc: Mat<f64>,
-        lo: Mat<f64>,
+        z: Mat<f64>,
+        rc: Mat<f64>,
+        ro: Mat<f64>,
         par: Par,
     ) -> Result<Self> {
         let n = a.nrows();
@@ -116,8 +121,8 @@ impl Balancer {
         matmul(
             prod.as_mut(),
             Accum::Replace,
-            lo.transpose(),
-            lc.as_ref(),
+            ro.transpose(),
+            rc.as_ref(),
             1.0,
             par,
         );
@@ -128,8 +133,9 @@ impl Balancer {
             c: c.to_owned(),
             d: d.to_owned(),
             discrete,
-            lc,
-            lo,
+            z,
+            rc,
+            ro,
             u,
             v,
             hsv,
@@ -244,27 +250,29 @@ impl Balancer {
         Ok(())
     }
 
+    /// `Z (R X)`: the Gramian factor `Lc = Z Rc` (or `Lo = Z Ro`) times `X`.
+    fn factor_times(&self, r: &Mat<f64>, x: MatRef<'_, f64>, par: Par) -> Mat<f64> {
+        let n = self.z.nrows();
+        let mut rx = Mat::<f64>::zeros(n, x.ncols());
+        matmul(rx.as_mut(), Accum::Replace, r.as_ref(), x, 1.0, par);
+        let mut out = Mat::<f64>::zeros(n, x.ncols());
+        matmul(
+            out.as_mut(),
+            Accum::Replace,
+            self.z.as_ref(),
+            rx.as_ref(),
+            1.0,
+            par,
+        );
+        out
+    }
+
     fn square_root_basis(&self, r: usize, par: Par) -> (Mat<f64>, Mat<f64>) {
         let n = self.a.nrows();
         let scale: Vec<f64> = self.hsv[..r].iter().map(|s| 1.0 / s.sqrt()).collect();
-        let mut t = Mat::<f64>::zeros(n, r);
-        matmul(
-            t.as_mut(),
-            Accum::Replace,
-            self.lc.as_ref(),
-            self.v.as_ref().subcols(0, r),
-            1.0,
-            par,
-        );
-        let mut tit = Mat::<f64>::zeros(n, r); // Tiᵀ = Lo U₁ Σ₁^{-1/2}
-        matmul(
-            tit.as_mut(),
-            Accum::Replace,
-            self.lo.as_ref(),
-            self.u.as_ref().subcols(0, r),
-            1.0,
-            par,
-        );
+        let mut t = self.factor_times(&self.rc, self.v.as_ref().subcols(0, r), par);
+        // Tiᵀ = Lo U₁ Σ₁^{-1/2}
+        let mut tit = self.factor_times(&self.ro, self.u.as_ref().subcols(0, r), par);
         for (j, &s) in scale.iter().enumerate() {
             for i in 0..n {
                 t[(i, j)] *= s;
@@ -275,25 +283,8 @@ impl Balancer {
     }
 
     fn balancing_free_basis(&self, r: usize, par: Par) -> Result<(Mat<f64>, Mat<f64>)> {
-        let n = self.a.nrows();
-        let mut x = Mat::<f64>::zeros(n, r);
-        matmul(
-            x.as_mut(),
-            Accum::Replace,
-            self.lc.as_ref(),
-            self.v.as_ref().subcols(0, r),
-            1.0,
-            par,
-        );
-        let mut y = Mat::<f64>::zeros(n, r);
-        matmul(
-            y.as_mut(),
-            Accum::Replace,
-            self.lo.as_ref(),
-            self.u.as_ref().subcols(0, r),
-            1.0,
-            par,
-        );
+        let x = self.factor_times(&self.rc, self.v.as_ref().subcols(0, r), par);
+        let y = self.factor_times(&self.ro, self.u.as_ref().subcols(0, r), par);
         let t = x.qr().compute_thin_Q();
         let w = y.qr().compute_thin_Q();
         let mut wt = Mat::<f64>::zeros(r, r);
