@@ -118,7 +118,10 @@ def test_many_lightly_damped_peaks(modes):
     control = pytest.importorskip("control")
     pytest.importorskip("slycot")
     ref = control.norm(g.to_control(), "inf")
-    assert ref * (1 - 1e-9) <= norm <= ref * (1 + 1e-6)
+    # σ_max evaluated on the Schur basis has a relative error of about ε‖A‖/(distance
+    # to the nearest pole): 2e-9 at the slowest mode here (‖A‖ ≈ 300, distance 7e-5),
+    # where a modal-form solve is exact; so 1e-8 (the accuracy target) here.
+    assert ref * (1 - 1e-8) <= norm <= ref * (1 + 1e-6)
 
 
 def test_peaks_close_together():

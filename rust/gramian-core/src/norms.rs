@@ -94,6 +94,20 @@ pub fn hinf_norm(
             confirmed |= s > gamma * (1.0 + 8.0 * f64::EPSILON);
         }
         if !confirmed {
+            // The crossings of a very sharp peak carry the eigenvalue error of a
+            // nearly double pair (≈ √ε relative), so the peak may lie just outside
+            // the interval they bound: search a small neighbourhood of each.
+            for &w in &omegas {
+                let (lo, hi) = (w * (1.0 - CROSSING_SLACK), w * (1.0 + CROSSING_SLACK));
+                let (s, w) = local_max(&sigma, lo, w, hi);
+                if s > gamma_lb {
+                    gamma_lb = s;
+                    peak = w;
+                }
+                confirmed |= s > gamma * (1.0 + 8.0 * f64::EPSILON);
+            }
+        }
+        if !confirmed {
             return Ok((gamma_lb, peak));
         }
     }
@@ -178,7 +192,13 @@ fn initial_bound(g: &TransferEvaluator, poles: &[c64], sigma: &impl Fn(f64) -> f
 }
 
 /// Largest number of golden-section steps of [`local_max`].
-const GOLDEN_STEPS: usize = 40;
+const GOLDEN_STEPS: usize = 80;
+/// Golden-section searches stop when the bracket is this narrow (relative): a
+/// resonance of damping ζ needs about ζ·√tol to resolve σ to `tol`.
+const GOLDEN_RESOLUTION: f64 = 1e-13;
+/// Relative half-width of the neighbourhood of an unconfirmed crossing searched
+/// for the peak (above the ≈ √ε error of a nearly double imaginary eigenvalue).
+const CROSSING_SLACK: f64 = 1e-6;
 
 /// The largest `(σ(ω), ω)` seen by a golden-section search for a maximum of σ
 /// on `[lo, hi]`, `mid` being evaluated too.
@@ -193,7 +213,7 @@ fn local_max(sigma: &impl Fn(f64) -> f64, lo: f64, mid: f64, hi: f64) -> (f64, f
         if f1.max(f2) > best.0 {
             best = if f1 > f2 { (f1, x1) } else { (f2, x2) };
         }
-        if b - a <= 1e-9 * b.abs() {
+        if b - a <= GOLDEN_RESOLUTION * b.abs() {
             break;
         }
         if f1 >= f2 {
