@@ -110,9 +110,9 @@ fn lyapunov<S: Scalar>(
         (false, Kind::Continuous) => triangular_sylvester(tr, tr, y.as_mut(), par, describe)?,
         (false, Kind::Discrete) => triangular_stein(tr, tr, y.as_mut(), par, describe)?,
     };
-    drop(t); // peak memory: Z, Y and the two back-transformation buffers
-    let x = back_transform(z.as_ref(), y.as_ref(), z.as_ref(), product, par);
-    Ok(Solved { x, rcond })
+    drop(t); // peak memory: Z, Y (overwritten by X) and one product buffer
+    back_transform(z.as_ref(), &mut y, z.as_ref(), product, par);
+    Ok(Solved { x: y, rcond })
 }
 
 /// Solves the real continuous Lyapunov equation `A X + X Aᵀ = Q` (any square `Q`;

@@ -132,19 +132,26 @@ pub(crate) fn congruence<S: Scalar>(
     out
 }
 
-/// `lhs · m · rhsᴴ` with two matmuls (the second one halved for `Hermitian`).
+/// `m ← lhs · m · rhsᴴ` with two matmuls (the second one halved for `Hermitian`),
+/// the result overwriting `m` (`lhs`, `rhs` square) to save a buffer.
 pub(crate) fn back_transform<S: Scalar>(
     lhs: MatRef<'_, S>,
-    m: MatRef<'_, S>,
+    m: &mut Mat<S>,
     rhs: MatRef<'_, S>,
     kind: Product,
     par: Par,
-) -> Mat<S> {
+) {
     let mut tmp = Mat::<S>::zeros(lhs.nrows(), m.ncols());
-    matmul(tmp.as_mut(), Accum::Replace, lhs, m, S::real(1.0), par);
-    let mut out = Mat::<S>::zeros(lhs.nrows(), rhs.nrows());
-    product_into(out.as_mut(), tmp.as_ref(), rhs.adjoint(), kind, par);
-    out
+    matmul(
+        tmp.as_mut(),
+        Accum::Replace,
+        lhs,
+        m.as_ref(),
+        S::real(1.0),
+        par,
+    );
+    debug_assert!(m.nrows() == lhs.nrows() && m.ncols() == rhs.nrows());
+    product_into(m.as_mut(), tmp.as_ref(), rhs.adjoint(), kind, par);
 }
 
 /// Shapes, finiteness and block structure of a triangular problem.
@@ -230,8 +237,8 @@ fn sylvester<S: Scalar>(
         |l: c64, _m: c64| format!("A and -B have a common eigenvalue (λ = {})", fmt_c64(l));
     let rcond = triangular_sylvester(t.as_ref(), s.as_ref(), y.as_mut(), par, &describe)?;
     drop((t, s));
-    let x = back_transform(z.as_ref(), y.as_ref(), w.as_ref(), Product::Full, par);
-    Ok(Solved { x, rcond })
+    back_transform(z.as_ref(), &mut y, w.as_ref(), Product::Full, par);
+    Ok(Solved { x: y, rcond })
 }
 
 /// Solves the real Sylvester equation `A X + X B = Q` (`A` m×m, `B` n×n, `Q` m×n).

@@ -119,8 +119,11 @@ fn qr_parallelism(n: usize, par: Par) -> Par {
 }
 
 /// Size from which the QR phase shares its window updates between threads
-/// (measured: n = 500, 0.085 s on two threads against 0.105 s sequential).
-const QR_PARALLEL_MIN: usize = 300;
+/// (measured: n = 500, 0.085 s on two threads against 0.105 s sequential). Kept
+/// sequential below 600: the second thread's matmul packing buffers (a fixed
+/// ≈ 1.4 MB) would lift the peak memory of a Lyapunov solve at n = 500 from
+/// 5.2 to 6.0 n² doubles, and the Lyapunov solvers' bound is 6 n².
+const QR_PARALLEL_MIN: usize = 600;
 
 /// Reduces the upper Hessenberg `h` to real Schur form in place (`h ← Qᵀ h Q`,
 /// `z ← z Q`); 2×2 blocks are standardized and deflated entries exactly zero.
