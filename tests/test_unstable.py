@@ -362,3 +362,9 @@ def test_against_slycot_ab09md(discrete):
     ref = gramian.StateSpace(ar[:nr, :nr], br[:nr], cr[:, :nr], sys.D, dt=sys.dt)
     pts = _points(sys, np.linspace(0.0, 3.0, 41))
     np.testing.assert_allclose(red.sys(pts), ref(pts), rtol=1e-8, atol=1e-10 * np.abs(ref(pts)).max())
+
+
+def test_unknown_method_names_the_available_ones():
+    g = gramian.StateSpace(np.diag([1.0, -1.0, -2.0]), np.ones((3, 1)), np.ones((1, 3)))
+    with pytest.raises(ValueError, match="'bt', 'balfree' or 'spa'.*not available yet"):
+        gramian.unstable_bt(g, 2, method="hna")

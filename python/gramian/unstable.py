@@ -197,7 +197,8 @@ def unstable_bt(sys, order=None, *, tol=None, method="bt", margin=None) -> Reduc
     """
     s = as_statespace(sys)
     if method not in _METHODS:
-        raise ValueError(f"method must be 'bt', 'balfree' or 'spa', got {method!r}")
+        hint = " (Hankel-norm approximation is not available yet)" if method == "hna" else ""
+        raise ValueError(f"method must be 'bt', 'balfree' or 'spa', got {method!r}{hint}")
     if (order is None) == (tol is None):
         raise ValueError("give exactly one of order= (number of states) or tol= (error bound)")
     if order is not None:
