@@ -46,10 +46,13 @@ def default_shift(sys) -> float:
     s = as_statespace(sys)
     if s.dt is not None:
         raise ValueError(_DISCRETE)
-    poles = s.poles()
+    return _shift_from(s.poles(), stability_scale(s.A))
+
+
+def _shift_from(poles: np.ndarray, scale: float) -> float:
+    """:func:`default_shift` from the poles and the stability scale ν of A."""
     if poles.size == 0:
         return 0.0
-    scale = stability_scale(s.A)
     nonzero = np.abs(poles)[np.abs(poles) > DEFAULT_MARGIN * scale]
     omega0 = nonzero.min() if nonzero.size else (scale if scale > 0 else 1.0)
     return float(max(0.0, poles.real.max()) + SHIFT_FRACTION * omega0)
@@ -100,10 +103,11 @@ def shifted_bt(sys, order=None, *, shift=None, tol=None) -> Reduction:
     if s.dt is not None:
         raise ValueError(_DISCRETE)
     poles = s.poles()
-    boundary = DEFAULT_MARGIN * stability_scale(s.A)  # |Re λ| below this: on the axis
+    scale = stability_scale(s.A)
+    boundary = DEFAULT_MARGIN * scale  # |Re λ| below this: on the axis
     max_re = float(poles.real.max()) if poles.size else -np.inf
     if shift is None:
-        a = default_shift(s)
+        a = _shift_from(poles, scale)
     else:
         if isinstance(shift, bool) or not isinstance(shift, (int, float, np.integer, np.floating)) \
                 or not np.isfinite(shift):

@@ -81,32 +81,32 @@ pub fn hinf_norm(
         if omegas.len() % 2 == 1 {
             intervals.push((0.0, omegas[0]));
         }
-        // In exact arithmetic σ_max exceeds γ inside these intervals. If no value
-        // above γ is found, the crossings are rounding artifacts of a nearly double
-        // eigenvalue at the peak (σ_max ≈ γ there): stop.
-        let mut confirmed = false;
-        for (lo, hi) in intervals {
-            let (s, w) = local_max(&sigma, lo, 0.5 * (lo + hi), hi);
-            if s > gamma_lb {
-                gamma_lb = s;
-                peak = w;
-            }
-            confirmed |= s > gamma * (1.0 + 8.0 * f64::EPSILON);
-        }
-        if !confirmed {
-            // The crossings of a very sharp peak carry the eigenvalue error of a
-            // nearly double pair (≈ √ε relative), so the peak may lie just outside
-            // the interval they bound: search a small neighbourhood of each.
-            for &w in &omegas {
-                let (lo, hi) = (w * (1.0 - CROSSING_SLACK), w * (1.0 + CROSSING_SLACK));
-                let (s, w) = local_max(&sigma, lo, w, hi);
+        // Raises γ_lb to the best local maximum in the brackets; true when one
+        // exceeds the tested level γ.
+        let mut search = |brackets: &mut dyn Iterator<Item = (f64, f64, f64)>| {
+            let mut confirmed = false;
+            for (lo, mid, hi) in brackets {
+                let (s, w) = local_max(&sigma, lo, mid, hi);
                 if s > gamma_lb {
                     gamma_lb = s;
                     peak = w;
                 }
                 confirmed |= s > gamma * (1.0 + 8.0 * f64::EPSILON);
             }
-        }
+            confirmed
+        };
+        // In exact arithmetic σ_max exceeds γ inside these intervals. The crossings
+        // of a very sharp peak carry the eigenvalue error of a nearly double pair
+        // (≈ √ε relative), so the peak may lie just outside the interval they
+        // bound: then search a small neighbourhood of each crossing. If still no
+        // value above γ is found, the crossings are rounding artifacts at the peak
+        // (σ_max ≈ γ there): stop.
+        let confirmed = search(&mut intervals.iter().map(|&(lo, hi)| (lo, 0.5 * (lo + hi), hi)))
+            || search(
+                &mut omegas
+                    .iter()
+                    .map(|&w| (w * (1.0 - CROSSING_SLACK), w, w * (1.0 + CROSSING_SLACK))),
+            );
         if !confirmed {
             return Ok((gamma_lb, peak));
         }
