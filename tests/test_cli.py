@@ -26,6 +26,14 @@ def test_reduce_file_with_tol_and_plot(tmp_path, capsys):
     assert "singular_perturbation" in capsys.readouterr().out
 
 
+def test_reduce_with_hankel_norm_approximation(capsys):
+    """Enns' example: the Hankel-norm error is all-pass, ‖G − G_r‖∞ = σ₂ = bound."""
+    assert main(["reduce", "example:enns", "--order", "1", "--method", "hna"]) == 0
+    text = capsys.readouterr().out
+    assert "hankel_norm_approximation" in text
+    assert "a-priori error bound: 3.2871e-02" in text and "‖G − G_r‖∞ = 3.2871e-02" in text
+
+
 def test_reduce_reports_bad_input(tmp_path, capsys):
     assert main(["reduce", "example:nope", "--order", "1"]) == 2
     assert "unknown example" in capsys.readouterr().err

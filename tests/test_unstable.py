@@ -213,7 +213,7 @@ def test_fully_unstable_system_is_returned_unchanged():
         gramian.unstable_bt(sys, 3)
 
 
-@pytest.mark.parametrize("method", ["balfree", "spa"])
+@pytest.mark.parametrize("method", ["balfree", "spa", "hna"])
 def test_methods_for_the_stable_part(method):
     rng = np.random.default_rng(21)
     sys = _system(rng, [-1.0, -2.0, -0.5 + 1j, -3.0, -0.7 + 2j], [0.5 + 1j], m=1, p=2)
@@ -227,8 +227,14 @@ def test_methods_for_the_stable_part(method):
     if method == "balfree":  # same transfer function as the square-root method
         np.testing.assert_allclose(red.sys.freqresp(w), bt.sys.freqresp(w), rtol=1e-7, atol=1e-10)
         np.testing.assert_allclose(red.Ti @ sys.A @ red.T, red.sys.A, atol=1e-9)
-    else:  # SPA matches the stable part's DC gain, hence G(0) (no pole at 0)
+    elif method == "spa":  # SPA matches the stable part's DC gain, hence G(0) (no pole at 0)
         np.testing.assert_allclose(red.sys(0.0), sys(0.0), rtol=1e-9)
+        assert red.T is None and red.Ti is None
+    else:  # Glover: bound = distinct tail sum of the stable part, error at least σ_{r+1}
+        rs = red.order - 2
+        assert red.error_bound == pytest.approx(red.hsv[rs:].sum())
+        assert err >= red.hsv[rs] * (1 - 1e-6)
+        np.testing.assert_allclose(red.info["unstable_poles"], bt.info["unstable_poles"])
         assert red.T is None and red.Ti is None
 
 
@@ -366,5 +372,5 @@ def test_against_slycot_ab09md(discrete):
 
 def test_unknown_method_names_the_available_ones():
     g = gramian.StateSpace(np.diag([1.0, -1.0, -2.0]), np.ones((3, 1)), np.ones((1, 3)))
-    with pytest.raises(ValueError, match="'bt', 'balfree' or 'spa'.*not available yet"):
-        gramian.unstable_bt(g, 2, method="hna")
+    with pytest.raises(ValueError, match="'bt', 'balfree', 'spa' or 'hna', got 'optimal'"):
+        gramian.unstable_bt(g, 2, method="optimal")

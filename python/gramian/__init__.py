@@ -10,6 +10,7 @@ returns a :class:`Reduction`.
 from . import exceptions, linalg
 from ._backend import scipy_backend
 from ._core import __version__
+from .hankel import hankel_norm_approximation
 from .lqg import lqg_bt, lqg_characteristic_values
 from .norms import h2_norm, hinf_norm
 from .reduction import Reduction, balanced_truncation, hsv, singular_perturbation
@@ -25,6 +26,7 @@ __all__ = [
     "hsv",
     "balanced_truncation",
     "singular_perturbation",
+    "hankel_norm_approximation",
     "unstable_bt",
     "shifted_bt",
     "additive_decomposition",

@@ -20,7 +20,7 @@ from .systems import StateSpace, as_statespace
 __all__ = ["Reduction", "hsv", "balanced_truncation", "singular_perturbation"]
 
 #: Hankel singular values closer than this (relative) count as one repeated value.
-REPEATED_RTOL = 1e-8
+REPEATED_RTOL = _core.repeated_rtol()
 
 
 @dataclass
@@ -152,16 +152,21 @@ def _reduced_system(parts, sys: StateSpace) -> StateSpace:
     return StateSpace(a, b, c, d, dt=sys.dt)
 
 
-def _balanced_setup(sys, method_name: str, order, tol):
-    """Balance a stable system once and resolve the order (``2 Σ tail`` bound)."""
+def _balanced_setup(sys, method_name: str, order, tol, bound=None):
+    """Balance a stable system once and resolve the order.
+
+    `bound(values, r, minimal_order)` is the method's error bound at order r
+    (default: ``2 Σ tail``).
+    """
     s = as_statespace(sys)
     info: dict[str, Any] = {}
     t0 = time.perf_counter()
     bal = _balancer(s, method_name)
     values = np.asarray(bal.hsv())
     info["time_gramians"] = time.perf_counter() - t0
-    info["minimal_order"] = bal.minimal_order()
-    r = select_order(values, order, tol, tail_bound, max_order=info["minimal_order"], info=info)
+    nmin = info["minimal_order"] = bal.minimal_order()
+    at_order = tail_bound if bound is None else (lambda v, r: bound(v, r, nmin))
+    r = select_order(values, order, tol, at_order, max_order=nmin, info=info)
     return s, bal, values, r, info
 
 

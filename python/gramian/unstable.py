@@ -1,9 +1,9 @@
 """Reduction of unstable systems by the stable/antistable decomposition (Enns).
 
-``G = G_s + G_u``: the stable part ``G_s`` is reduced by balanced truncation (or
-singular perturbation), the unstable part ``G_u`` is kept exactly, so
-``G − G_r = G_s − G_sr`` and the balanced-truncation bound of the stable part
-holds for the whole error (Enns, thesis ch. III, last section).
+``G = G_s + G_u``: the stable part ``G_s`` is reduced by balanced truncation
+(or singular perturbation, or Hankel-norm approximation), the unstable part
+``G_u`` is kept exactly, so ``G − G_r = G_s − G_sr`` and the bound of the
+stable part's reduction holds for the whole error (Enns, thesis ch. III, last section).
 
 The decomposition (Rust core, ``decompose.rs``): real Schur form of ``A`` ordered
 stable-first, ``T = [T11 T12; 0 T22]``, then the block diagonalization with
@@ -20,6 +20,7 @@ import numpy as np
 
 from . import _core
 from .exceptions import LinAlgError, LinAlgWarning
+from .hankel import hankel_norm_approximation
 from .reduction import Reduction, balanced_truncation, singular_perturbation
 from .systems import StateSpace, as_statespace
 
@@ -145,6 +146,7 @@ _METHODS = {
     "bt": lambda g, order, tol: balanced_truncation(g, order, tol=tol, method="sqrt"),
     "balfree": lambda g, order, tol: balanced_truncation(g, order, tol=tol, method="balfree"),
     "spa": lambda g, order, tol: singular_perturbation(g, order, tol=tol),
+    "hna": lambda g, order, tol: hankel_norm_approximation(g, order, tol=tol),
 }
 
 
@@ -155,7 +157,8 @@ def unstable_bt(sys, order=None, *, tol=None, method="bt", margin=None) -> Reduc
     ``G_sr`` and ``G_r = G_sr + G_u``, so the poles of ``G_u`` (every pole with
     ``Re λ ≥ −δ·ν``, in particular those on the imaginary axis, or outside
     ``|λ| < 1 − δ·max(1, ν)`` in discrete time) are kept exactly and
-    ``‖G − G_r‖∞ = ‖G_s − G_sr‖∞ ≤ 2 Σ_{k>r_s} σ_k(G_s)``.
+    ``‖G − G_r‖∞ = ‖G_s − G_sr‖∞`` is bounded by the stable-part bound of
+    the chosen method (``2 Σ_{k>r_s} σ_k(G_s)``, or the distinct tail sum for 'hna').
 
     Parameters
     ----------
@@ -167,9 +170,10 @@ def unstable_bt(sys, order=None, *, tol=None, method="bt", margin=None) -> Reduc
     tol : float, optional, keyword-only
         Keep the fewest stable states whose bound ``2 Σ tail`` of the stable
         part is ≤ `tol` (plus all unstable states).
-    method : {'bt', 'balfree', 'spa'}, keyword-only
+    method : {'bt', 'balfree', 'spa', 'hna'}, keyword-only
         Reduction of the stable part: square-root balanced truncation,
-        balancing-free square-root truncation, or singular perturbation.
+        balancing-free square-root truncation, singular perturbation, or
+        Glover's Hankel-norm approximation (bound: the distinct tail sum).
     margin : float, optional, keyword-only
         Relative stability margin δ of :func:`additive_decomposition`.
 
@@ -197,8 +201,7 @@ def unstable_bt(sys, order=None, *, tol=None, method="bt", margin=None) -> Reduc
     """
     s = as_statespace(sys)
     if method not in _METHODS:
-        hint = " (Hankel-norm approximation is not available yet)" if method == "hna" else ""
-        raise ValueError(f"method must be 'bt', 'balfree' or 'spa', got {method!r}{hint}")
+        raise ValueError(f"method must be 'bt', 'balfree', 'spa' or 'hna', got {method!r}")
     if (order is None) == (tol is None):
         raise ValueError("give exactly one of order= (number of states) or tol= (error bound)")
     if order is not None:

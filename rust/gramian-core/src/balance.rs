@@ -147,6 +147,11 @@ impl Balancer {
         &self.hsv
     }
 
+    /// Whether the system is discrete time (Stein-equation Gramians).
+    pub fn is_discrete(&self) -> bool {
+        self.discrete
+    }
+
     /// Number of Hankel singular values that are numerically nonzero: those above
     /// `n·ε·σ₁` (the order of a minimal realization).
     pub fn minimal_order(&self) -> usize {

@@ -9,6 +9,7 @@ pub mod decompose;
 pub mod error;
 pub mod frequency;
 pub mod hammarling;
+pub mod hankel;
 pub mod lyapunov;
 pub mod norms;
 pub mod riccati;

@@ -3,11 +3,13 @@
 use crate::convert::{parallelism, to_numpy, view};
 use crate::errors::run;
 use gramian_core::balance::{self, Projection, Reduced};
+use gramian_core::hankel;
 use numpy::{PyArray2, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 type Arr<'py> = Bound<'py, PyArray2<f64>>;
+type HankelPy<'py> = (ReducedPy<'py>, f64, usize, Arr<'py>, Vec<f64>, f64);
 type ReducedPy<'py> = (
     Arr<'py>,
     Arr<'py>,
@@ -122,6 +124,27 @@ impl PyBalancer {
         Ok(to_py(py, r))
     }
 
+    /// Glover's optimal Hankel-norm approximation with the D term:
+    /// ((Ar, Br, Cr, Dr, None, None), σ_{k+1}, its multiplicity, D₀, HSVs of the
+    /// antistable part, decoupling condition bound).
+    fn hankel_norm<'py>(&self, py: Python<'py>, order: usize) -> PyResult<HankelPy<'py>> {
+        let h = run(py, || {
+            hankel::hankel_norm_approximation(
+                &self.inner,
+                order,
+                parallelism(self.inner.hsv().len()),
+            )
+        })?;
+        Ok((
+            to_py(py, h.reduced),
+            h.sigma,
+            h.multiplicity,
+            to_numpy(py, &h.d_term),
+            h.antistable_hsv,
+            h.decoupling_cond,
+        ))
+    }
+
     /// Singular perturbation approximation: (Ar, Br, Cr, Dr, None, None).
     fn singular_perturbation<'py>(
         &self,
@@ -136,6 +159,13 @@ impl PyBalancer {
     }
 }
 
+/// Hankel singular values closer than this (relative) count as one repeated value.
+#[pyfunction]
+fn repeated_rtol() -> f64 {
+    hankel::REPEATED_RTOL
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(repeated_rtol, m)?)?;
     m.add_class::<PyBalancer>()
 }

@@ -23,7 +23,7 @@ mod continuous;
 mod discrete;
 mod newton;
 mod scaling;
-mod standard;
+pub(crate) mod standard;
 mod subspace;
 
 pub use complex::{solve_continuous_are_complex, solve_discrete_are_complex, ComplexProblem};

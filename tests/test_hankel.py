@@ -1,0 +1,251 @@
+"""Glover's optimal Hankel-norm approximation (``hankel_norm_approximation``).
+
+References: Enns' printed first-order Hankel approximation (thesis ch. V), closed
+forms, and properties that characterize the optimal approximation independently
+of how it is computed: the Hankel norm of the error (scipy Gramians of the error
+system) equals σ_{r+1}, and the H∞ error (slycot AB13DD through python-control)
+lies between σ_{r+1} and Glover's bound, the sum of the distinct tail values.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+import scipy.signal as ss
+
+import gramian
+from gramian.exceptions import UnstableSystemError
+from gramian.hankel import distinct_tail_bound
+
+from conftest import schur_stable_matrix, stable_matrix
+
+
+def _random_system(rng, n, m, p, *, discrete=False):
+    a = schur_stable_matrix(rng, n, radius=0.9) if discrete else stable_matrix(rng, n, margin=0.3)
+    return gramian.StateSpace(
+        a, rng.standard_normal((n, m)), rng.standard_normal((p, n)), rng.standard_normal((p, m)),
+        dt=1.0 if discrete else None,
+    )
+
+
+def _difference(g, h):
+    """Realization of G − H (both stable)."""
+    return gramian.StateSpace(
+        sla.block_diag(g.A, h.A), np.vstack([g.B, h.B]), np.hstack([g.C, -h.C]), g.D - h.D, dt=g.dt
+    )
+
+
+def _scipy_hankel_norm(sys):
+    """Largest Hankel singular value from scipy's Lyapunov/Stein solvers."""
+    if sys.dt is None:
+        p = sla.solve_continuous_lyapunov(sys.A, -sys.B @ sys.B.T)
+        q = sla.solve_continuous_lyapunov(sys.A.T, -sys.C.T @ sys.C)
+    else:
+        p = sla.solve_discrete_lyapunov(sys.A, sys.B @ sys.B.T)
+        q = sla.solve_discrete_lyapunov(sys.A.T, sys.C.T @ sys.C)
+    return float(np.sqrt(np.max(np.abs(np.linalg.eigvals(p @ q)))))
+
+
+def _slycot_hinf(sys):
+    control = pytest.importorskip("control")
+    pytest.importorskip("slycot")
+    dt = 0 if sys.dt is None else sys.dt
+    return float(control.norm(control.ss(sys.A, sys.B, sys.C, sys.D, dt), "inf"))
+
+
+def test_enns_simple_example():
+    """Enns ch. V: G = 2(s+2)/((s+1)(s+3)) → 1.6514/(s+1.3028) + 0.032871, and the
+    error is all-pass with magnitude σ₂ = 0.032871."""
+    g = gramian.StateSpace(np.diag([-1.0, -3.0]), np.ones((2, 1)), np.ones((1, 2)))
+    red = gramian.hankel_norm_approximation(g, 1)
+    assert red.order == 1 and red.method == "hankel_norm_approximation"
+    np.testing.assert_allclose(red.hsv, [0.63379594, 0.03287073], atol=5e-9)
+    num, den = ss.ss2tf(red.sys.A, red.sys.B, red.sys.C, red.sys.D)
+    pole = den[1] / den[0]
+    d = num[0, 0] / den[0]
+    residue = num[0, 1] / den[0] - d * pole
+    assert pole == pytest.approx(1.3028, abs=5e-5)
+    assert residue == pytest.approx(1.6514, abs=5e-5)
+    assert d == pytest.approx(0.032871, abs=5e-7)
+    w = np.logspace(-3, 3, 61)
+    err = np.abs(g.freqresp(w)[:, 0, 0] - red.sys.freqresp(w)[:, 0, 0])
+    np.testing.assert_allclose(err, red.hsv[1], rtol=1e-12)
+    # The paper's closed form of the error: −σ₂ (s−1)(s−3)(s−p) / ((s+1)(s+3)(s+p)).
+    s = 1j * w
+    closed = -red.hsv[1] * (s - 1) * (s - 3) * (s - pole) / ((s + 1) * (s + 3) * (s + pole))
+    np.testing.assert_allclose(g.freqresp(w)[:, 0, 0] - red.sys.freqresp(w)[:, 0, 0], closed, atol=1e-12)
+    assert red.error_bound == pytest.approx(red.hsv[1])
+
+
+def test_first_order_system_to_a_constant():
+    """1/(s+1) has σ₁ = 1/2; the best constant is 1/2 and the error is all-pass."""
+    red = gramian.hankel_norm_approximation(([[-1.0]], [[1.0]], [[1.0]]), 0)
+    assert red.order == 0
+    assert red.sys.D[0, 0] == pytest.approx(0.5, rel=1e-14)
+    assert red.error_bound == pytest.approx(0.5, rel=1e-14)
+
+
+CASES = [(seed, m, p, discrete) for seed, (m, p) in enumerate([(1, 1), (2, 3), (3, 2), (2, 2)])
+         for discrete in (False, True)]
+
+
+@pytest.mark.parametrize("seed,m,p,discrete", CASES)
+def test_random_systems_are_optimal_and_within_the_bound(seed, m, p, discrete):
+    rng = np.random.default_rng(40 + seed)
+    n = 12
+    sys = _random_system(rng, n, m, p, discrete=discrete)
+    hsv = gramian.hsv(sys)
+    for r in (0, 3, 7, n - 1):
+        red = gramian.hankel_norm_approximation(sys, r)
+        assert red.order == r == red.sys.n and red.sys.dt == sys.dt
+        assert red.T is None and red.Ti is None
+        np.testing.assert_allclose(red.hsv, hsv, rtol=1e-12)
+        poles = red.sys.poles()
+        assert np.all(np.abs(poles) < 1) if discrete else np.all(poles.real < 0)
+        # Optimality: the Hankel norm of the error is σ_{r+1}.
+        err = _difference(sys, red.sys)
+        # (the error realization nearly cancels: its Gramian product carries an
+        # absolute error ≈ ε‖P‖‖Q‖, so the check has a floor of about √ε·σ₁)
+        assert _scipy_hankel_norm(err) == pytest.approx(hsv[r], rel=1e-7, abs=1e-7 * hsv[0])
+        assert red.info["hankel_error"] == pytest.approx(hsv[r], rel=1e-14)
+        # The D term: σ_{r+1} ≤ ‖G − G_r‖∞ ≤ Σ distinct tail.
+        e_inf = _slycot_hinf(err)
+        assert red.error_bound == pytest.approx(hsv[r:].sum(), rel=1e-12)
+        slack = 1e-12 * hsv[0]  # rounding in the error realization
+        assert hsv[r] * (1 - 1e-7) - slack <= e_inf <= red.error_bound * (1 + 1e-8) + slack
+        # The discarded antistable part F: σ_i(F(−s)) ≤ σ_{i+r+1}(G) (Glover), and the
+        # a-posteriori bound σ_{r+1} + Σ distinct σ_i(F(−s)) holds and is sharper.
+        anti = red.info["antistable_hsv"]
+        assert anti.shape == (n - r - 1,)
+        assert np.all(anti <= hsv[r + 1 :] * (1 + 1e-8))
+        assert red.info["constructive_bound"] == pytest.approx(hsv[r] + anti.sum(), rel=1e-12)
+        assert e_inf <= red.info["constructive_bound"] * (1 + 1e-8) + slack
+        assert red.info["constructive_bound"] <= red.error_bound * (1 + 1e-12)
+
+
+def test_square_error_before_the_d_term_is_all_pass():
+    """With no antistable part left (r = n − 1), G − G_r = σ_n · (all-pass), MIMO square."""
+    rng = np.random.default_rng(7)
+    sys = _random_system(rng, 6, 2, 2)
+    red = gramian.hankel_norm_approximation(sys, 5)
+    assert red.info["antistable_hsv"].size == 0
+    w = np.logspace(-2, 2, 25)
+    e = sys.freqresp(w) - red.sys.freqresp(w)
+    sv = np.linalg.svd(e, compute_uv=False)
+    np.testing.assert_allclose(sv, red.hsv[5], rtol=1e-9)
+
+
+def test_invariant_under_state_transformations():
+    rng = np.random.default_rng(3)
+    sys = _random_system(rng, 9, 2, 2)
+    t = rng.standard_normal((9, 9)) + 3 * np.eye(9)
+    ti = np.linalg.inv(t)
+    other = gramian.StateSpace(ti @ sys.A @ t, ti @ sys.B, sys.C @ t, sys.D)
+    w = np.linspace(0.0, 5.0, 31)
+    a = gramian.hankel_norm_approximation(sys, 4).sys.freqresp(w)
+    b = gramian.hankel_norm_approximation(other, 4).sys.freqresp(w)
+    np.testing.assert_allclose(a, b, rtol=1e-7, atol=1e-9 * np.abs(a).max())
+
+
+def _two_copies(g):
+    """diag(g, g): every Hankel singular value twice."""
+    z = np.zeros_like(g.A)
+    a = np.block([[g.A, z], [z, g.A]])
+    b = sla.block_diag(g.B, g.B)
+    c = sla.block_diag(g.C, g.C)
+    return gramian.StateSpace(a, b, c, sla.block_diag(g.D, g.D))
+
+
+def test_repeated_values_count_once_and_are_not_split():
+    rng = np.random.default_rng(11)
+    g = _random_system(rng, 4, 1, 1)
+    sys = _two_copies(g)
+    hsv = gramian.hsv(sys)
+    np.testing.assert_allclose(hsv[::2], hsv[1::2], rtol=1e-9)
+    with pytest.raises(ValueError, match="splits the repeated"):
+        gramian.hankel_norm_approximation(sys, 3)
+    red = gramian.hankel_norm_approximation(sys, 2)
+    assert red.info["multiplicity"] == 2
+    distinct = hsv[2::2].sum()
+    assert red.error_bound == pytest.approx(distinct, rel=1e-8)
+    err = _difference(sys, red.sys)
+    assert _scipy_hankel_norm(err) == pytest.approx(hsv[2], rel=1e-7)
+    assert hsv[2] * (1 - 1e-7) <= _slycot_hinf(err) <= distinct * (1 + 1e-8)
+    # tol= counts repeated values once too: the smallest order with bound ≤ tol.
+    assert gramian.hankel_norm_approximation(sys, tol=distinct * 1.001).order == 2
+
+
+def test_all_pass_system_has_one_distinct_value():
+    """A SISO all-pass of degree 3 has σ = (1, 1, 1): approximating it by a constant
+    is optimal with error bound 1 (one distinct value), whatever the constant."""
+    z = np.array([1.0, 2.0, 3.0])
+    num, den = np.poly(z), np.poly(-z)
+    a, b, c, d = ss.tf2ss(num, den)
+    sys = gramian.StateSpace(a, b, c, d)
+    np.testing.assert_allclose(gramian.hsv(sys), 1.0, rtol=1e-9)
+    red = gramian.hankel_norm_approximation(sys, 0)
+    assert red.order == 0 and red.info["multiplicity"] == 3
+    assert red.error_bound == pytest.approx(1.0, rel=1e-8)
+    w = np.logspace(-2, 2, 41)
+    assert np.abs(sys.freqresp(w)[:, 0, 0] - red.sys.D[0, 0]).max() <= 1 + 1e-8
+
+
+def test_non_minimal_system_returns_the_minimal_realization():
+    rng = np.random.default_rng(5)
+    g = _random_system(rng, 4, 1, 1)
+    # Append two uncontrollable states.
+    a = sla.block_diag(g.A, np.diag([-2.0, -5.0]))
+    b = np.vstack([g.B, np.zeros((2, 1))])
+    c = np.hstack([g.C, rng.standard_normal((1, 2))])
+    sys = gramian.StateSpace(a, b, c, g.D)
+    red = gramian.hankel_norm_approximation(sys, 6)
+    assert red.order == 4 and red.info["minimal_order"] == 4
+    w = np.linspace(0.0, 10.0, 21)
+    np.testing.assert_allclose(red.sys.freqresp(w), sys.freqresp(w), rtol=1e-9, atol=1e-12)
+    assert any("minimal realization" in msg for msg in red.info["warnings"])
+
+
+def test_tol_selects_the_smallest_order():
+    rng = np.random.default_rng(9)
+    sys = _random_system(rng, 10, 2, 2)
+    hsv = gramian.hsv(sys)
+    tol = hsv[4:].sum() * 1.0001
+    red = gramian.hankel_norm_approximation(sys, tol=tol)
+    assert red.order == 4 and red.error_bound <= tol
+    assert distinct_tail_bound(hsv, 3) > tol
+
+
+def test_bad_input():
+    with pytest.raises(UnstableSystemError, match="unstable_bt"):
+        gramian.hankel_norm_approximation(([[1.0]], [[1.0]], [[1.0]]), 0)
+    g = gramian.StateSpace(np.diag([-1.0, -2.0]), np.ones((2, 1)), np.ones((1, 2)))
+    with pytest.raises(ValueError, match="exactly one of"):
+        gramian.hankel_norm_approximation(g)
+    with pytest.raises(ValueError, match="order must be between"):
+        gramian.hankel_norm_approximation(g, 3)
+
+
+@pytest.mark.parametrize("discrete", [False, True])
+def test_unstable_bt_with_hna_keeps_the_unstable_part(discrete):
+    rng = np.random.default_rng(17)
+    n_s = 8
+    a_s = schur_stable_matrix(rng, n_s, radius=0.8) if discrete else stable_matrix(rng, n_s, margin=0.3)
+    a_u = np.array([[1.5]]) if discrete else np.array([[0.7]])
+    a = sla.block_diag(a_s, a_u)
+    t = rng.standard_normal((n_s + 1, n_s + 1)) + 3 * np.eye(n_s + 1)
+    ti = np.linalg.inv(t)
+    sys = gramian.StateSpace(ti @ a @ t, ti @ rng.standard_normal((n_s + 1, 2)),
+                             rng.standard_normal((2, n_s + 1)) @ t, np.zeros((2, 2)),
+                             dt=1.0 if discrete else None)
+    red = gramian.unstable_bt(sys, 4, method="hna")
+    assert red.order == 4 and red.info["n_unstable"] == 1
+    assert np.min(np.abs(red.sys.poles() - a_u[0, 0])) < 1e-8
+    dec = gramian.additive_decomposition(sys)
+    direct = gramian.hankel_norm_approximation(dec.stable, 3)
+    assert red.error_bound == pytest.approx(direct.error_bound)
+    w = np.linspace(0.01, 3.0, 50)
+    pts = 1j * w if not discrete else np.exp(1j * w)
+    np.testing.assert_allclose(sys(pts) - red.sys(pts), dec.stable(pts) - direct.sys(pts), atol=1e-9)
+    e_inf = _slycot_hinf(_difference(dec.stable, direct.sys))
+    assert e_inf <= red.error_bound * (1 + 1e-8)
