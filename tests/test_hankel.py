@@ -13,6 +13,8 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 import scipy.signal as ss
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import gramian
 from gramian.exceptions import UnstableSystemError
@@ -249,3 +251,31 @@ def test_unstable_bt_with_hna_keeps_the_unstable_part(discrete):
     np.testing.assert_allclose(sys(pts) - red.sys(pts), dec.stable(pts) - direct.sys(pts), atol=1e-9)
     e_inf = _slycot_hinf(_difference(dec.stable, direct.sys))
     assert e_inf <= red.error_bound * (1 + 1e-8)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    n=st.integers(1, 8), m=st.integers(1, 3), p=st.integers(1, 3),
+    discrete=st.booleans(), seed=st.integers(0, 2**32 - 1), data=st.data(),
+)
+def test_generated_systems_meet_the_bound_or_refuse(n, m, p, discrete, seed, data):
+    """Generated systems (random pole placement, possibly nearly non-minimal): the
+    result is stable and within Glover's bound, or a documented error is raised."""
+    rng = np.random.default_rng(seed)
+    sys = _random_system(rng, n, m, p, discrete=discrete)
+    if data.draw(st.booleans()):  # nearly uncontrollable last state
+        b = sys.B.copy()
+        b[-1] *= 1e-9
+        sys = gramian.StateSpace(sys.A, b, sys.C, sys.D, dt=sys.dt)
+    r = data.draw(st.integers(0, n))
+    try:
+        red = gramian.hankel_norm_approximation(sys, r)
+    except ValueError as exc:  # an order splitting a repeated value
+        assert "splits" in str(exc)
+        return
+    assert red.order <= r and np.isfinite(red.sys.D).all()
+    poles = red.sys.poles()
+    assert np.all(np.abs(poles) < 1) if discrete else np.all(poles.real < 0)
+    e_inf, _ = gramian.hinf_norm(_difference(sys, red.sys))
+    hsv0 = red.hsv[0] if red.hsv.size else 0.0
+    assert e_inf <= red.error_bound * (1 + 1e-7) + 1e-10 * (hsv0 + np.abs(sys.D).max())
