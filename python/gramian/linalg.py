@@ -91,18 +91,7 @@ def _diagonal_eigenvalues(t: np.ndarray) -> np.ndarray:
     """Eigenvalues of a (quasi-)triangular Schur factor, in diagonal order."""
     if np.iscomplexobj(t):
         return np.diag(t).copy()
-    n = t.shape[0]
-    ev = np.empty(n, dtype=np.complex128)
-    k = 0
-    while k < n:
-        if k + 1 < n and t[k + 1, k] != 0.0:
-            ev[k : k + 2] = np.linalg.eigvals(t[k : k + 2, k : k + 2])
-            ev[k : k + 2] = sorted(ev[k : k + 2], key=lambda z: -z.imag)
-            k += 2
-        else:
-            ev[k] = t[k, k]
-            k += 1
-    return ev
+    return _core.schur_eigenvalues(np.ascontiguousarray(t, dtype=float))
 
 
 def schur(a, output="real", lwork=None, overwrite_a=False, sort=None, check_finite=True):

@@ -4,7 +4,7 @@ use crate::convert::{parallelism, to_numpy, view};
 use crate::errors::run;
 use faer::c64;
 use gramian_core::{hammarling, lyapunov, schur, sylvester};
-use numpy::{PyArray2, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
 
 type Arr<'py, T> = Bound<'py, PyArray2<T>>;
@@ -43,6 +43,20 @@ fn schur_real_to_complex<'py>(
         Ok(schur::real_to_complex_schur(t.as_ref(), z.as_ref()))
     })?;
     Ok((to_numpy(py, &t), to_numpy(py, &z)))
+}
+
+/// Eigenvalues of a real quasi-upper-triangular Schur factor, in diagonal order
+/// (a complex pair with the positive imaginary part first).
+#[pyfunction]
+fn schur_eigenvalues<'py>(
+    py: Python<'py>,
+    t: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyArray1<c64>>> {
+    let tv = view(&t, "t")?;
+    run(py, || {
+        gramian_core::error::require_square(tv, "t").map(|_| ())
+    })?;
+    Ok(PyArray1::from_vec(py, schur::blocks::eigenvalues(tv)))
 }
 
 /// Reorders a real Schur form so the selected eigenvalues lead: (T, Z, sdim).
@@ -170,6 +184,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(schur_real, m)?)?;
     m.add_function(wrap_pyfunction!(schur_complex, m)?)?;
     m.add_function(wrap_pyfunction!(schur_real_to_complex, m)?)?;
+    m.add_function(wrap_pyfunction!(schur_eigenvalues, m)?)?;
     m.add_function(wrap_pyfunction!(ordschur_real, m)?)?;
     m.add_function(wrap_pyfunction!(ordschur_complex, m)?)?;
     m.add_function(wrap_pyfunction!(solve_sylvester_real, m)?)?;
