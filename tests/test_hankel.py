@@ -19,6 +19,7 @@ from hypothesis import strategies as st
 import gramian
 from gramian.exceptions import UnstableSystemError
 from gramian.hankel import distinct_tail_bound
+from gramian.systems import error_system
 
 from conftest import schur_stable_matrix, stable_matrix
 
@@ -28,13 +29,6 @@ def _random_system(rng, n, m, p, *, discrete=False):
     return gramian.StateSpace(
         a, rng.standard_normal((n, m)), rng.standard_normal((p, n)), rng.standard_normal((p, m)),
         dt=1.0 if discrete else None,
-    )
-
-
-def _difference(g, h):
-    """Realization of G − H (both stable)."""
-    return gramian.StateSpace(
-        sla.block_diag(g.A, h.A), np.vstack([g.B, h.B]), np.hstack([g.C, -h.C]), g.D - h.D, dt=g.dt
     )
 
 
@@ -106,7 +100,7 @@ def test_random_systems_are_optimal_and_within_the_bound(seed, m, p, discrete):
         poles = red.sys.poles()
         assert np.all(np.abs(poles) < 1) if discrete else np.all(poles.real < 0)
         # Optimality: the Hankel norm of the error is σ_{r+1}.
-        err = _difference(sys, red.sys)
+        err = error_system(sys, red.sys)
         # (the error realization nearly cancels: its Gramian product carries an
         # absolute error ≈ ε‖P‖‖Q‖, so the check has a floor of about √ε·σ₁)
         assert _scipy_hankel_norm(err) == pytest.approx(hsv[r], rel=1e-7, abs=1e-7 * hsv[0])
@@ -171,7 +165,7 @@ def test_repeated_values_count_once_and_are_not_split():
     assert red.info["multiplicity"] == 2
     distinct = hsv[2::2].sum()
     assert red.error_bound == pytest.approx(distinct, rel=1e-8)
-    err = _difference(sys, red.sys)
+    err = error_system(sys, red.sys)
     assert _scipy_hankel_norm(err) == pytest.approx(hsv[2], rel=1e-7)
     assert hsv[2] * (1 - 1e-7) <= _slycot_hinf(err) <= distinct * (1 + 1e-8)
     # tol= counts repeated values once too: the smallest order with bound ≤ tol.
@@ -249,7 +243,7 @@ def test_unstable_bt_with_hna_keeps_the_unstable_part(discrete):
     w = np.linspace(0.01, 3.0, 50)
     pts = 1j * w if not discrete else np.exp(1j * w)
     np.testing.assert_allclose(sys(pts) - red.sys(pts), dec.stable(pts) - direct.sys(pts), atol=1e-9)
-    e_inf = _slycot_hinf(_difference(dec.stable, direct.sys))
+    e_inf = _slycot_hinf(error_system(dec.stable, direct.sys))
     assert e_inf <= red.error_bound * (1 + 1e-8)
 
 
@@ -276,6 +270,6 @@ def test_generated_systems_meet_the_bound_or_refuse(n, m, p, discrete, seed, dat
     assert red.order <= r and np.isfinite(red.sys.D).all()
     poles = red.sys.poles()
     assert np.all(np.abs(poles) < 1) if discrete else np.all(poles.real < 0)
-    e_inf, _ = gramian.hinf_norm(_difference(sys, red.sys))
+    e_inf, _ = gramian.hinf_norm(error_system(sys, red.sys))
     hsv0 = red.hsv[0] if red.hsv.size else 0.0
     assert e_inf <= red.error_bound * (1 + 1e-7) + 1e-10 * (hsv0 + np.abs(sys.D).max())

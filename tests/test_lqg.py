@@ -6,7 +6,7 @@ import scipy.linalg as sla
 
 import gramian
 from gramian import StateSpace
-from gramian.demo import error_system
+from gramian.systems import error_system
 
 from conftest import random_matrix, rel
 

@@ -6,7 +6,7 @@ import pytest
 import gramian
 from gramian import StateSpace, examples
 from gramian.exceptions import UnstableSystemError
-from gramian.demo import error_system
+from gramian.systems import error_system
 
 from conftest import BENCHMARKS, random_matrix, rel, stable_matrix
 

@@ -39,7 +39,7 @@ def _reduce(args: argparse.Namespace) -> int:
     import numpy as np
 
     import gramian
-    from .demo import error_system
+    from .systems import error_system
     from .norms import hinf_norm
 
     try:

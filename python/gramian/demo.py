@@ -16,16 +16,7 @@ import numpy as np
 from . import examples
 from .norms import hinf_norm
 from .reduction import balanced_truncation
-from .systems import StateSpace
-
-
-def error_system(g: StateSpace, gr: StateSpace) -> StateSpace:
-    """G − G_r as one state-space system (parallel connection)."""
-    n, r = g.n, gr.n
-    a = np.block([[g.A, np.zeros((n, r))], [np.zeros((r, n)), gr.A]])
-    b = np.vstack([g.B, gr.B])
-    c = np.hstack([g.C, -gr.C])
-    return StateSpace(a, b, c, g.D - gr.D, dt=g.dt)
+from .systems import error_system
 
 
 def run(out_dir: str = "gramian-demo") -> int:

@@ -8,7 +8,7 @@ import numpy as np
 
 from ._validation import as_matrix
 
-__all__ = ["StateSpace", "as_statespace"]
+__all__ = ["StateSpace", "as_statespace", "error_system"]
 
 
 class StateSpace:
@@ -178,3 +178,12 @@ def as_statespace(sys) -> StateSpace:
         f"cannot use a {type(sys).__name__} as a system: pass a gramian.StateSpace, a "
         "control.StateSpace, a scipy.signal system or an (A, B, C[, D]) tuple"
     )
+
+
+def error_system(g: StateSpace, gr: StateSpace) -> StateSpace:
+    """G − G_r as one state-space system (parallel connection)."""
+    n, r = g.n, gr.n
+    a = np.block([[g.A, np.zeros((n, r))], [np.zeros((r, n)), gr.A]])
+    b = np.vstack([g.B, gr.B])
+    c = np.hstack([g.C, -gr.C])
+    return StateSpace(a, b, c, g.D - gr.D, dt=g.dt)
