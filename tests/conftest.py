@@ -78,3 +78,16 @@ def layouts(a):
     big = np.zeros((2 * a.shape[0], 2 * a.shape[1]), dtype=a.dtype)
     big[::2, ::2] = a
     return {"C": np.ascontiguousarray(a), "F": np.asfortranarray(a), "strided": big[::2, ::2]}
+
+
+def scipy_hsv(sys):
+    """Hankel singular values (descending) from scipy's Lyapunov/Stein solvers."""
+    import scipy.linalg as sla
+
+    if sys.dt is None:
+        p = sla.solve_continuous_lyapunov(sys.A, -sys.B @ sys.B.T)
+        q = sla.solve_continuous_lyapunov(sys.A.T, -sys.C.T @ sys.C)
+    else:
+        p = sla.solve_discrete_lyapunov(sys.A, sys.B @ sys.B.T)
+        q = sla.solve_discrete_lyapunov(sys.A.T, sys.C.T @ sys.C)
+    return np.sort(np.sqrt(np.abs(np.linalg.eigvals(p @ q))))[::-1]

@@ -21,7 +21,7 @@ from gramian.exceptions import UnstableSystemError
 from gramian.hankel import distinct_tail_bound
 from gramian.systems import error_system
 
-from conftest import schur_stable_matrix, stable_matrix
+from conftest import schur_stable_matrix, scipy_hsv, stable_matrix
 
 
 def _random_system(rng, n, m, p, *, discrete=False):
@@ -30,17 +30,6 @@ def _random_system(rng, n, m, p, *, discrete=False):
         a, rng.standard_normal((n, m)), rng.standard_normal((p, n)), rng.standard_normal((p, m)),
         dt=1.0 if discrete else None,
     )
-
-
-def _scipy_hankel_norm(sys):
-    """Largest Hankel singular value from scipy's Lyapunov/Stein solvers."""
-    if sys.dt is None:
-        p = sla.solve_continuous_lyapunov(sys.A, -sys.B @ sys.B.T)
-        q = sla.solve_continuous_lyapunov(sys.A.T, -sys.C.T @ sys.C)
-    else:
-        p = sla.solve_discrete_lyapunov(sys.A, sys.B @ sys.B.T)
-        q = sla.solve_discrete_lyapunov(sys.A.T, sys.C.T @ sys.C)
-    return float(np.sqrt(np.max(np.abs(np.linalg.eigvals(p @ q)))))
 
 
 def _slycot_hinf(sys):
@@ -103,7 +92,7 @@ def test_random_systems_are_optimal_and_within_the_bound(seed, m, p, discrete):
         err = error_system(sys, red.sys)
         # (the error realization nearly cancels: its Gramian product carries an
         # absolute error ≈ ε‖P‖‖Q‖, so the check has a floor of about √ε·σ₁)
-        assert _scipy_hankel_norm(err) == pytest.approx(hsv[r], rel=1e-7, abs=1e-7 * hsv[0])
+        assert scipy_hsv(err)[0] == pytest.approx(hsv[r], rel=1e-7, abs=1e-7 * hsv[0])
         assert red.info["hankel_error"] == pytest.approx(hsv[r], rel=1e-14)
         # The D term: σ_{r+1} ≤ ‖G − G_r‖∞ ≤ Σ distinct tail.
         e_inf = _slycot_hinf(err)
@@ -166,7 +155,7 @@ def test_repeated_values_count_once_and_are_not_split():
     distinct = hsv[2::2].sum()
     assert red.error_bound == pytest.approx(distinct, rel=1e-8)
     err = error_system(sys, red.sys)
-    assert _scipy_hankel_norm(err) == pytest.approx(hsv[2], rel=1e-7)
+    assert scipy_hsv(err)[0] == pytest.approx(hsv[2], rel=1e-7)
     assert hsv[2] * (1 - 1e-7) <= _slycot_hinf(err) <= distinct * (1 + 1e-8)
     # tol= counts repeated values once too: the smallest order with bound ≤ tol.
     assert gramian.hankel_norm_approximation(sys, tol=distinct * 1.001).order == 2

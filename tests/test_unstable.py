@@ -14,6 +14,8 @@ import scipy.linalg as sla
 import gramian
 from gramian.exceptions import LinAlgError, LinAlgWarning
 
+from conftest import scipy_hsv
+
 
 def _system(rng, stable, unstable, *, m=2, p=2, discrete=False):
     """A random system with prescribed poles, hidden by a random similarity.
@@ -71,16 +73,6 @@ def _scipy_split(sys):
     return gs, gu
 
 
-def _scipy_hsv(sys):
-    if sys.dt is None:
-        p = sla.solve_continuous_lyapunov(sys.A, -sys.B @ sys.B.T)
-        q = sla.solve_continuous_lyapunov(sys.A.T, -sys.C.T @ sys.C)
-    else:
-        p = sla.solve_discrete_lyapunov(sys.A, sys.B @ sys.B.T)
-        q = sla.solve_discrete_lyapunov(sys.A.T, sys.C.T @ sys.C)
-    return np.sort(np.sqrt(np.abs(np.linalg.eigvals(p @ q))))[::-1]
-
-
 def _match(found, want):
     """Largest relative distance from each wanted pole to the nearest found one."""
     return max(np.min(np.abs(found - w)) / max(abs(w), 1.0) for w in want) if len(want) else 0.0
@@ -113,7 +105,7 @@ def test_random_unstable_system(seed, discrete):
     # Independent stable part: same HSVs (scipy Gramians), same transfer function.
     gs, gu = _scipy_split(sys)
     assert gs.n == n_s
-    np.testing.assert_allclose(red.hsv, _scipy_hsv(gs), rtol=1e-7, atol=1e-10 * red.hsv[0])
+    np.testing.assert_allclose(red.hsv, scipy_hsv(gs), rtol=1e-7, atol=1e-10 * red.hsv[0])
     dec = gramian.additive_decomposition(sys)
     w = np.linspace(0.01, 3.0, 37)
     pts = _points(sys, w)
