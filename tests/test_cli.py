@@ -8,6 +8,14 @@ from gramian.cli import main
 from gramian.io import load_model, save_model
 
 
+def test_demo_reduces_and_plots(tmp_path, capsys):
+    assert main(["demo", "--out", str(tmp_path)]) == 0
+    text = capsys.readouterr().out
+    assert text.count("(holds;") == 2 and "VIOLATED" not in text
+    assert (tmp_path / "bode.png").stat().st_size > 1000
+    assert (tmp_path / "hsv.png").stat().st_size > 1000
+
+
 def test_reduce_example_writes_the_model(tmp_path, capsys):
     out = tmp_path / "r.npz"
     assert main(["reduce", "example:enns", "--order", "1", "--out", str(out)]) == 0

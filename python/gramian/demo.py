@@ -15,6 +15,7 @@ import numpy as np
 
 from . import examples
 from .norms import hinf_norm
+from .hankel import hankel_norm_approximation
 from .reduction import balanced_truncation
 from .systems import error_system
 
@@ -43,6 +44,16 @@ def run(out_dir: str = "gramian-demo") -> int:
     print(f"‖G − G_r‖∞ = {err:.4g} at ω = {err_peak:.4g} rad/s  ≤  bound 2·Σ tail = {red.error_bound:.4g}"
           f"  ({'holds' if err <= red.error_bound * (1 + 1e-8) else 'VIOLATED'}; {t_err:.2f} s)")
     print(f"reduced model stable: {red.sys.is_stable()}")
+
+    t0 = time.perf_counter()
+    hna = hankel_norm_approximation(g, red.order)
+    t_hna = time.perf_counter() - t0
+    err_hna, _ = hinf_norm(error_system(g, hna.sys))
+    hna_holds = err_hna <= hna.error_bound * (1 + 1e-8)
+    print(f"Hankel-norm approximation (Glover) of the same order ({t_hna:.3f} s): ‖G − G_r‖∞ = "
+          f"{err_hna:.4g}  ≤  bound Σ distinct tail = {hna.error_bound:.4g}  "
+          f"({'holds' if hna_holds else 'VIOLATED'}; Hankel-norm error σ_{red.order + 1} = "
+          f"{hna.info['hankel_error']:.4g})")
 
     os.makedirs(out_dir, exist_ok=True)
     import matplotlib
@@ -81,4 +92,4 @@ def run(out_dir: str = "gramian-demo") -> int:
     fig.savefig(hsv_path, dpi=120)
     plt.close(fig)
     print(f"wrote {bode} and {hsv_path}")
-    return 0 if err <= red.error_bound * (1 + 1e-8) else 1
+    return 0 if err <= red.error_bound * (1 + 1e-8) and hna_holds else 1
