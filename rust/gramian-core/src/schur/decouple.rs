@@ -43,47 +43,35 @@ impl Decoupling {
 /// A reducible matrix has a zero block `B₂₁` of size `m × (n − m)`, so at least
 /// `n − 1` zero off-diagonal entries; with fewer, the graph search is skipped
 /// (one pass over `a`, no allocation). The search itself reads every entry once
-/// and uses `O(n)` extra memory.
+/// and uses `O(n)` extra memory. Inside a block the original order is kept.
 pub fn decouple(a: MatRef<'_, f64>) -> Option<Decoupling> {
     let n = a.nrows();
     if n < 2 {
         return None;
     }
-    // Walk the matrix along its contiguous direction: `m` is `a` or `aᵀ`, stored
-    // column by column when `a` comes from a row-major (numpy) array.
+    // Count along the contiguous direction: `m` is `a` or `aᵀ` (a row-major
+    // numpy array), stored column by column.
     let transposed = a.row_stride().unsigned_abs() > a.col_stride().unsigned_abs();
     let m = if transposed { a.transpose() } else { a };
-    let mut zeros = 0usize;
-    for (j, col) in m.col_iter().enumerate() {
-        for (i, &x) in col.iter().enumerate() {
-            if !x.is_finite() {
-                return None;
-            }
-            zeros += usize::from(x == 0.0 && i != j);
+    // `probe` stays 0 unless an entry is ±∞ or NaN (then `x · 0` is NaN).
+    let (mut zeros, mut probe) = (0usize, 0.0f64);
+    for col in m.col_iter() {
+        for &x in col.iter() {
+            probe += x * 0.0;
+            zeros += usize::from(x == 0.0);
         }
     }
-    if zeros < n - 1 {
+    let diagonal_zeros = (0..n).filter(|&i| m[(i, i)] == 0.0).count();
+    if probe != 0.0 || zeros - diagonal_zeros < n - 1 {
         return None;
     }
-    // Tarjan on the graph `v → i` for `m[i, v] ≠ 0`. For `m = a` that is the
-    // reversed graph of `a`, whose components come out in a topological order of
-    // `a`'s graph; for `m = aᵀ` it is `a`'s graph, whose components come out in
-    // reverse topological order.
-    let (mut perm, mut bounds) = strong_components(m);
+    // Tarjan on the reversed graph `j → i` for `aᵢⱼ ≠ 0` (it has the same
+    // components, and completes them in a topological order of `a`'s graph);
+    // always on the columns of `a`, so that the result does not depend on the
+    // memory layout.
+    let (perm, bounds) = strong_components(a);
     if bounds.len() <= 2 {
         return None;
-    }
-    if transposed {
-        let k = bounds.len() - 1;
-        let mut rperm = Vec::with_capacity(n);
-        let mut rbounds = Vec::with_capacity(k + 1);
-        rbounds.push(0);
-        for b in (0..k).rev() {
-            rperm.extend_from_slice(&perm[bounds[b]..bounds[b + 1]]);
-            rbounds.push(rperm.len());
-        }
-        perm = rperm;
-        bounds = rbounds;
     }
     Some(Decoupling { perm, bounds })
 }
@@ -210,7 +198,7 @@ mod tests {
         assert_eq!(d.perm, vec![0, 1, 2, 3, 4]);
         assert_eq!(d.bounds, vec![0, 1, 2, 3, 4, 5]);
         // Lower triangular: the reverse order.
-        let d = decouple(a.transpose()).unwrap();
+        let d = decouple(a.transpose().to_owned().as_ref()).unwrap();
         assert_eq!(d.perm, vec![4, 3, 2, 1, 0]);
     }
 
@@ -241,12 +229,9 @@ mod tests {
             sizes.sort_unstable();
             assert_eq!(sizes, vec![1, 2, 3]);
         }
-        // Row-major storage of the same matrix: the same blocks in the same order.
+        // Row-major storage of the same matrix: the same permutation.
         let row_major = a.transpose().to_owned();
-        let d_col = decouple(a.as_ref()).unwrap();
-        let d_row = decouple(row_major.transpose()).unwrap();
-        check_block_triangular(a.as_ref(), &d_row);
-        assert_eq!(d_col.len(), d_row.len());
+        assert_eq!(decouple(row_major.transpose()), decouple(a.as_ref()));
     }
 
     #[test]
