@@ -157,3 +157,37 @@ def test_lightly_damped_mimo_against_slycot():
     norm, peak = gramian.hinf_norm(g)
     assert np.linalg.norm(g(1j * peak), 2) == pytest.approx(norm, rel=1e-12)
     assert norm == pytest.approx(control.norm(g.to_control(), "inf"), rel=1e-8)
+
+
+@pytest.mark.parametrize("fast", [30.0, 1e3])
+def test_low_frequency_peak_against_slycot(fast):
+    # A sharp slow resonance (ω = 0.01, damping 1e-2) under fast well-damped modes, in
+    # a hidden real modal form [[−σ, ω], [−ω, −σ]]: crossings far below ‖H‖, where
+    # the squared Hamiltonian eigenvalues λ² lose accuracy (with fast = 1e3 enough
+    # for the 2n × 2n fallback).
+    control = pytest.importorskip("control")
+    pytest.importorskip("slycot")
+    rng = np.random.default_rng(11)
+    freqs, zetas = np.array([1e-2, 0.5 * fast, fast]), np.array([1e-2, 0.2, 0.3])
+    a = np.zeros((6, 6))
+    for k, (w, z) in enumerate(zip(freqs, zetas)):
+        a[2 * k:2 * k + 2, 2 * k:2 * k + 2] = [[-z * w, w], [-w, -z * w]]
+    q = np.linalg.qr(random_matrix(rng, 6))[0]
+    g = StateSpace(q @ a @ q.T, q @ random_matrix(rng, 6, 2), random_matrix(rng, 2, 6) @ q.T)
+    norm, peak = _check_attained_and_maximal(g, freqs, 5e-2)
+    assert peak == pytest.approx(freqs[0], rel=2e-2)
+    ref = control.norm(g.to_control(), "inf")
+    assert ref * (1 - 1e-8) <= norm <= ref * (1 + 1e-6)
+
+
+def test_random_well_damped_against_slycot():
+    # The benchmark's kind of system (random, well damped), smaller.
+    control = pytest.importorskip("control")
+    pytest.importorskip("slycot")
+    rng = np.random.default_rng(12)
+    n = 120
+    a = stable_matrix(rng, n)
+    g = StateSpace(a, random_matrix(rng, n, 2), random_matrix(rng, 2, n))
+    norm, peak = gramian.hinf_norm(g)
+    assert np.linalg.norm(g(1j * peak), 2) == pytest.approx(norm, rel=1e-12)
+    assert norm == pytest.approx(control.norm(g.to_control(), "inf"), rel=1e-8)

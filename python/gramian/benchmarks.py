@@ -269,13 +269,20 @@ def peak_extra_memory(n: int, *, fixed_mmap_threshold: bool = True) -> float:
 
 
 def _report(case: Case, repeat: int) -> None:
-    t_ours, out = _best_time(case.ours, repeat)
-    acc_ours = case.accuracy(out)
-    if not case.refs:
+    """Times gramian and each reference interleaved (one run of each per round, so
+    that a change of machine load affects both), best of `repeat` rounds."""
+    names = list(case.refs)
+    best = {name: np.inf for name in ["gramian", *names]}
+    outs = {}
+    for _ in range(repeat):
+        for name, fn in [("gramian", case.ours), *case.refs.items()]:
+            t, outs[name] = _best_time(fn, 1)
+            best[name] = min(best[name], t)
+    t_ours, acc_ours = best["gramian"], case.accuracy(outs["gramian"])
+    if not names:
         print(f"{case.kernel:<27}{case.size:>12}  {'(no reference installed)':<30}{t_ours:>10.3f}")
-    for ref_name, ref in case.refs.items():
-        t_ref, ref_out = _best_time(ref, repeat)
-        acc_ref = case.accuracy(ref_out)
+    for ref_name in names:
+        t_ref, acc_ref = best[ref_name], case.accuracy(outs[ref_name])
         print(f"{case.kernel:<27}{case.size:>12}  {ref_name:<30}{t_ours:>10.3f}{t_ref:>10.3f}"
               f"{t_ref / t_ours:>8.2f}{acc_ours:>13.1e}{acc_ref:>12.1e}", flush=True)
 

@@ -8,6 +8,7 @@ pub mod balance;
 pub mod decompose;
 pub mod error;
 pub mod frequency;
+pub mod hamiltonian;
 pub mod hammarling;
 pub mod lyapunov;
 pub mod norms;

@@ -23,18 +23,13 @@
 
 use crate::error::{GramianError, Result};
 use crate::frequency::TransferEvaluator;
-use faer::diag::Diag;
-use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::linalg::evd::{evd_real, evd_scratch, ComputeEigenvectors};
+use crate::hamiltonian::{eigenvalues, squared_eigenvalues, Hamiltonian};
 use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::Solve;
 use faer::{c64, Accum, Mat, MatRef, Par};
 
 /// Largest number of level-set steps (convergence takes a handful).
 const MAX_STEPS: usize = 60;
-/// Below this order the Hamiltonian's eigenvalues are computed on one thread
-/// (measured faster at 2n = 800 on two cores: 0.40 s against 0.52 s).
-const PARALLEL_EIGENVALUES_MIN: usize = 1500;
 
 /// `(‖G‖∞, ω_peak)` of a continuous-time system (`ω_peak = ∞` when the norm is
 /// `‖D‖₂`, attained at infinite frequency); `(∞, NaN)` when `A` has an eigenvalue
@@ -66,6 +61,24 @@ pub fn hinf_norm(
     if gamma_lb == 0.0 {
         return Ok((0.0, 0.0));
     }
+    level_set(a, b, c, d, &g, (gamma_lb, peak), tol, par)
+}
+
+/// The level-set iteration from the lower bound `(γ_lb, ω)` (γ_lb ≥ ‖D‖₂, > 0)
+/// of the stable system `g` = (a, b, c, d).
+#[allow(clippy::too_many_arguments)]
+fn level_set(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+    d: MatRef<'_, f64>,
+    g: &TransferEvaluator,
+    start: (f64, f64),
+    tol: f64,
+    par: Par,
+) -> Result<(f64, f64)> {
+    let sigma = |w: f64| sigma_max(g.eval(c64::new(0.0, w)).as_ref());
+    let (mut gamma_lb, mut peak) = start;
     for _ in 0..MAX_STEPS {
         let gamma = (1.0 + 2.0 * tol) * gamma_lb;
         let omegas = imaginary_eigenvalues(a, b, c, d, gamma, par)?;
@@ -74,13 +87,12 @@ pub fn hinf_norm(
         }
         // σ_max > γ between consecutive crossings: the midpoints (Bruinsma–Steinbuch),
         // then a local maximization inside each interval so that the next
-        // certification usually succeeds.
-        // An odd number of nonnegative crossings means σ_max > γ at DC (σ_max(G(jω))
-        // is even in ω).
-        let mut intervals: Vec<(f64, f64)> = omegas.windows(2).map(|w| (w[0], w[1])).collect();
-        if omegas.len() % 2 == 1 {
-            intervals.push((0.0, omegas[0]));
-        }
+        // certification usually succeeds. Every gap between consecutive
+        // candidates is searched (spurious candidates only split intervals), and
+        // so is [0, ω₁]: σ_max(G(jω)) is even in ω, so an odd number of
+        // nonnegative crossings means σ_max > γ at DC.
+        let mut intervals: Vec<(f64, f64)> = vec![(0.0, omegas[0].0)];
+        intervals.extend(omegas.windows(2).map(|w| (w[0].0, w[1].0)));
         // Raises γ_lb to the best local maximum in the brackets; true when one
         // exceeds the tested level γ.
         let mut search = |brackets: &mut dyn Iterator<Item = (f64, f64, f64)>| {
@@ -96,16 +108,16 @@ pub fn hinf_norm(
             confirmed
         };
         // In exact arithmetic σ_max exceeds γ inside these intervals. The crossings
-        // of a very sharp peak carry the eigenvalue error of a nearly double pair
-        // (≈ √ε relative), so the peak may lie just outside the interval they
-        // bound: then search a small neighbourhood of each crossing. If still no
-        // value above γ is found, the crossings are rounding artifacts at the peak
-        // (σ_max ≈ γ there): stop.
+        // of a very sharp peak carry the eigenvalue error of a nearly double pair,
+        // so the peak may lie just outside the interval they bound: then search
+        // the neighbourhood of each crossing that its error may spread over. If
+        // still no value above γ is found, the crossings are rounding artifacts at
+        // the peak (σ_max ≈ γ there) or spurious candidates: stop.
         let confirmed = search(&mut intervals.iter().map(|&(lo, hi)| (lo, 0.5 * (lo + hi), hi)))
             || search(
                 &mut omegas
                     .iter()
-                    .map(|&w| (w * (1.0 - CROSSING_SLACK), w, w * (1.0 + CROSSING_SLACK))),
+                    .map(|&(w, slack)| (w * (1.0 - slack), w, w * (1.0 + slack))),
             );
         if !confirmed {
             return Ok((gamma_lb, peak));
@@ -196,8 +208,9 @@ const GOLDEN_STEPS: usize = 80;
 /// Golden-section searches stop when the bracket is this narrow (relative): a
 /// resonance of damping ζ needs about ζ·√tol to resolve σ to `tol`.
 const GOLDEN_RESOLUTION: f64 = 1e-13;
-/// Relative half-width of the neighbourhood of an unconfirmed crossing searched
-/// for the peak (above the ≈ √ε error of a nearly double imaginary eigenvalue).
+/// Smallest relative half-width of the neighbourhood of an unconfirmed crossing
+/// searched for the peak (above the ≈ √ε error of a nearly double imaginary
+/// eigenvalue; low crossings get a wider one, see [`imaginary_eigenvalues`]).
 const CROSSING_SLACK: f64 = 1e-6;
 
 /// The largest `(σ(ω), ω)` seen by a golden-section search for a maximum of σ
@@ -234,8 +247,23 @@ fn local_max(sigma: &impl Fn(f64) -> f64, lo: f64, mid: f64, hi: f64) -> (f64, f
     best
 }
 
-/// Sorted nonnegative ω with jω an eigenvalue of H(γ) (up to a relative
-/// distance 1e-8 from the axis).
+/// `μ = λ²` are trusted to classify `λ` when every `|μ|` exceeds this multiple of
+/// their absolute error `η`: then `ω = √|μ|` is accurate to `η / (2|μ|) ≤ 5e-7`
+/// relative (`√(η/|μ|) ≤ 1e-3` for a nearly double pair).
+const SQUARED_TRUST: f64 = 1e6;
+
+/// Sorted nonnegative candidates ω for jω an eigenvalue of H(γ), each with the
+/// relative half-width of the neighbourhood its error may spread over.
+///
+/// The eigenvalues come as `μ = λ²` from the square-reduced method
+/// ([`crate::hamiltonian`]), with an absolute error `η ≈ n ε ‖H²‖`. A simple
+/// imaginary pair `±jω` gives a real `μ = −ω²` (it stays exactly real under real
+/// perturbations); a nearly double one may turn into a complex pair with
+/// `|Im μ| ≲ √(η |μ|)`. Every `μ` with `Re μ ≤ η` and `|Im μ|` below that bound
+/// is taken (a spurious candidate only costs σ_max evaluations: the level-set
+/// step keeps only values above γ). ω = √|μ| is accurate to `≈ √(η/|μ|)` relative.
+/// When some `|μ|` is too small for that (slow poles or crossings far below
+/// `‖H‖`), the eigenvalues of the 2n × 2n H(γ) are computed directly.
 fn imaginary_eigenvalues(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
@@ -243,61 +271,49 @@ fn imaginary_eigenvalues(
     d: MatRef<'_, f64>,
     gamma: f64,
     par: Par,
-) -> Result<Vec<f64>> {
-    let h = hamiltonian(a, b, c, d, gamma, par);
-    let eig_par = if h.nrows() < PARALLEL_EIGENVALUES_MIN {
-        Par::Seq
-    } else {
-        par
+) -> Result<Vec<(f64, f64)>> {
+    let n = a.nrows();
+    let (f, g_l, g_r, q_l, q_r) = hamiltonian_blocks(a, b, c, d, gamma, par);
+    let h = Hamiltonian {
+        f: f.as_ref(),
+        g_l: g_l.as_ref(),
+        g_r: g_r.as_ref(),
+        q_l: q_l.as_ref(),
+        q_r: q_r.as_ref(),
     };
-    let eig = eigenvalues(h.as_ref(), eig_par)?;
-    let mut omegas: Vec<f64> = eig
-        .iter()
-        .filter(|l| l.im >= 0.0 && l.re.abs() <= 1e-8 * l.norm().max(1.0))
-        .map(|l| l.im)
-        .collect();
-    omegas.sort_by(f64::total_cmp);
+    let (mu, scale) = squared_eigenvalues(&h, par)?;
+    let eta = (n as f64) * f64::EPSILON * scale;
+    let mut omegas: Vec<(f64, f64)> = if mu.iter().all(|m| m.norm() > SQUARED_TRUST * eta) {
+        mu.iter()
+            .filter(|m| m.im >= 0.0 && m.re <= eta && m.im <= 2.0 * (eta * m.norm()).sqrt())
+            .map(|m| {
+                let slack = (4.0 * (eta / m.norm()).sqrt()).max(CROSSING_SLACK);
+                (m.norm().sqrt(), slack)
+            })
+            .collect()
+    } else {
+        eigenvalues(h.dense(par).as_ref())?
+            .iter()
+            .filter(|l| l.im >= 0.0 && l.re.abs() <= 1e-8 * l.norm().max(1.0))
+            .map(|l| (l.im, CROSSING_SLACK))
+            .collect()
+    };
+    omegas.sort_by(|x, y| x.0.total_cmp(&y.0));
     Ok(omegas)
 }
 
-/// Eigenvalues of a real square matrix (Hessenberg reduction and Francis QR,
-/// neither Schur vectors nor the full Schur form).
-fn eigenvalues(h: MatRef<'_, f64>, par: Par) -> Result<Vec<c64>> {
-    let n = h.nrows();
-    let mut re = Diag::<f64>::zeros(n);
-    let mut im = Diag::<f64>::zeros(n);
-    let mut mem = MemBuffer::new(evd_scratch::<f64>(
-        n,
-        ComputeEigenvectors::No,
-        ComputeEigenvectors::No,
-        par,
-        Default::default(),
-    ));
-    evd_real(
-        h,
-        re.as_mut(),
-        im.as_mut(),
-        None,
-        None,
-        par,
-        MemStack::new(&mut mem),
-        Default::default(),
-    )
-    .map_err(|_| {
-        GramianError::NoConvergence("eigenvalues of the Hamiltonian did not converge".into())
-    })?;
-    Ok((0..n).map(|i| c64::new(re[i], im[i])).collect())
-}
-
-/// The Hamiltonian matrix H(γ) of the module documentation (γ > ‖D‖₂).
-fn hamiltonian(
+/// The blocks of H(γ) of the module documentation as `(F, G_l, G_r, Q_l, Q_r)`:
+/// `F = A − B R⁻¹ Dᵀ C`, `G = G_l G_rᵀ = −γ B R⁻¹ Bᵀ`, `Q = Q_l Q_rᵀ = γ Cᵀ S⁻¹ C`
+/// (γ > ‖D‖₂).
+#[allow(clippy::type_complexity)]
+fn hamiltonian_blocks(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
     c: MatRef<'_, f64>,
     d: MatRef<'_, f64>,
     gamma: f64,
     par: Par,
-) -> Mat<f64> {
+) -> (Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>) {
     let n = a.nrows();
     let (p, m) = d.shape();
     let g2 = gamma * gamma;
@@ -317,36 +333,17 @@ fn hamiltonian(
     let rinv_dtc = r_lu.solve(&dtc);
     let rinv_bt = r_lu.solve(b.transpose().to_owned());
     let sinv_c = s.partial_piv_lu().solve(c.to_owned());
-
-    let mut h = Mat::<f64>::zeros(2 * n, 2 * n);
-    let mut h11 = a.to_owned();
-    matmul(h11.as_mut(), Accum::Add, b, rinv_dtc.as_ref(), -1.0, par);
-    h.as_mut().submatrix_mut(0, 0, n, n).copy_from(&h11);
-    h.as_mut()
-        .submatrix_mut(n, n, n, n)
-        .copy_from(h11.transpose());
-    for j in 0..n {
-        for i in 0..n {
-            h[(n + i, n + j)] = -h[(n + i, n + j)];
-        }
-    }
-    matmul(
-        h.as_mut().submatrix_mut(0, n, n, n),
-        Accum::Replace,
-        b,
-        rinv_bt.as_ref(),
-        -gamma,
-        par,
-    );
-    matmul(
-        h.as_mut().submatrix_mut(n, 0, n, n),
-        Accum::Replace,
-        c.transpose(),
-        sinv_c.as_ref(),
-        gamma,
-        par,
-    );
-    h
+    let mut f = a.to_owned();
+    matmul(f.as_mut(), Accum::Add, b, rinv_dtc.as_ref(), -1.0, par);
+    let g_l = Mat::from_fn(n, m, |i, j| -gamma * b[(i, j)]);
+    let q_l = Mat::from_fn(n, p, |i, j| gamma * c[(j, i)]);
+    (
+        f,
+        g_l,
+        rinv_bt.transpose().to_owned(),
+        q_l,
+        sinv_c.transpose().to_owned(),
+    )
 }
 
 /// Largest singular value (0 for an empty matrix), real or complex.
@@ -384,5 +381,120 @@ mod tests {
         let expect = 1.0 / (2.0 * z * (1.0 - z * z).sqrt());
         assert!((norm - expect).abs() <= 1e-9 * expect);
         assert!((peak - w0 * (1.0 - 2.0 * z * z).sqrt()).abs() <= 1e-5 * w0);
+    }
+
+    /// Two decoupled modes `ω / ((s + σ)² + ω²)` (modal real form) as a 2 × 2
+    /// system: σ_max(G) = max of the two, each peaking at `1/(2σ)` at `√(ω² − σ²)`.
+    fn two_modes(slow: (f64, f64), fast: (f64, f64)) -> [Mat<f64>; 4] {
+        let mut a = Mat::<f64>::zeros(4, 4);
+        for (k, (w, s)) in [slow, fast].into_iter().enumerate() {
+            let o = 2 * k;
+            a[(o, o)] = -s;
+            a[(o + 1, o + 1)] = -s;
+            a[(o, o + 1)] = w;
+            a[(o + 1, o)] = -w;
+        }
+        let b = Mat::from_fn(4, 2, |i, j| if i == 2 * j + 1 { 1.0 } else { 0.0 });
+        let c = Mat::from_fn(2, 4, |i, j| if j == 2 * i { 1.0 } else { 0.0 });
+        [a, b, c, Mat::<f64>::zeros(2, 2)]
+    }
+
+    /// The level-set iteration alone, from the value at DC (far below the peak)
+    /// or from just below the peak (nearly double crossings).
+    fn check_level_set(sys: &[Mat<f64>; 4], start: (f64, f64), expect: (f64, f64)) {
+        let [a, b, c, d] = sys;
+        let g = TransferEvaluator::new(a.as_ref(), b.as_ref(), c.as_ref(), d.as_ref(), Par::Seq)
+            .unwrap();
+        let (norm, peak) = level_set(
+            a.as_ref(),
+            b.as_ref(),
+            c.as_ref(),
+            d.as_ref(),
+            &g,
+            start,
+            1e-12,
+            Par::Seq,
+        )
+        .unwrap();
+        assert!(
+            (norm - expect.0).abs() <= 1e-9 * expect.0,
+            "{norm} vs {}",
+            expect.0
+        );
+        assert!(
+            (peak - expect.1).abs() <= 1e-4 * expect.1,
+            "{peak} vs {}",
+            expect.1
+        );
+    }
+
+    /// Whether the square-reduced eigenvalues are used for H(γ) (not the fallback).
+    fn squared_trusted(sys: &[Mat<f64>; 4], gamma: f64) -> bool {
+        let [a, b, c, d] = sys;
+        let (f, g_l, g_r, q_l, q_r) = hamiltonian_blocks(
+            a.as_ref(),
+            b.as_ref(),
+            c.as_ref(),
+            d.as_ref(),
+            gamma,
+            Par::Seq,
+        );
+        let h = Hamiltonian {
+            f: f.as_ref(),
+            g_l: g_l.as_ref(),
+            g_r: g_r.as_ref(),
+            q_l: q_l.as_ref(),
+            q_r: q_r.as_ref(),
+        };
+        let (mu, scale) = squared_eigenvalues(&h, Par::Seq).unwrap();
+        let eta = 4.0 * f64::EPSILON * scale;
+        mu.iter().all(|m| m.norm() > SQUARED_TRUST * eta)
+    }
+
+    #[test]
+    fn level_set_finds_low_frequency_peak() {
+        // Slow sharp mode at ω = 0.01 (peak 5000), fast mode at ω = 10: the
+        // crossings are 1000 times below ‖H‖, where μ = λ² is still trusted.
+        let (slow, fast) = ((0.01, 1e-4), (10.0, 3.0));
+        let sys = two_modes(slow, fast);
+        let expect = (
+            1.0 / (2.0 * slow.1),
+            (slow.0 * slow.0 - slow.1 * slow.1).sqrt(),
+        );
+        assert!(squared_trusted(&sys, 0.5 * expect.0));
+        let dc = slow.0 / (slow.0 * slow.0 + slow.1 * slow.1);
+        check_level_set(&sys, (dc, 0.0), expect);
+        check_level_set(&sys, (expect.0 * (1.0 - 1e-9), 0.9 * expect.1), expect);
+        check_level_set(&sys, (expect.0 * (1.0 - 1e-6), 1.1 * expect.1), expect);
+    }
+
+    #[test]
+    fn level_set_stiff_low_frequency_peak_falls_back() {
+        // Slow mode at ω = 1e-4 under a fast one at 1e3: λ² loses the slow
+        // crossings, so the 2n × 2n eigenvalues are used.
+        let (slow, fast) = ((1e-4, 1e-6), (1e3, 300.0));
+        let sys = two_modes(slow, fast);
+        let expect = (
+            1.0 / (2.0 * slow.1),
+            (slow.0 * slow.0 - slow.1 * slow.1).sqrt(),
+        );
+        assert!(!squared_trusted(&sys, 0.5 * expect.0));
+        let dc = slow.0 / (slow.0 * slow.0 + slow.1 * slow.1);
+        check_level_set(&sys, (dc, 0.0), expect);
+        check_level_set(&sys, (expect.0 * (1.0 - 1e-9), 0.9 * expect.1), expect);
+    }
+
+    #[test]
+    fn level_set_fast_peak_dominates() {
+        // The fast mode's peak is the larger: found from DC (where the slow one is).
+        let (slow, fast) = ((0.1, 0.05), (20.0, 0.002));
+        let sys = two_modes(slow, fast);
+        let expect = (
+            1.0 / (2.0 * fast.1),
+            (fast.0 * fast.0 - fast.1 * fast.1).sqrt(),
+        );
+        assert!(squared_trusted(&sys, 0.5 * expect.0));
+        let dc = slow.0 / (slow.0 * slow.0 + slow.1 * slow.1);
+        check_level_set(&sys, (dc, 0.0), expect);
     }
 }
