@@ -79,11 +79,30 @@ fn level_set(
 ) -> Result<(f64, f64)> {
     let sigma = |w: f64| sigma_max(g.eval(c64::new(0.0, w)).as_ref());
     let (mut gamma_lb, mut peak) = start;
+    let slowest = g
+        .poles()
+        .iter()
+        .map(|p| p.norm())
+        .fold(f64::INFINITY, f64::min);
     for _ in 0..MAX_STEPS {
         let gamma = (1.0 + 2.0 * tol) * gamma_lb;
-        let omegas = imaginary_eigenvalues(a, b, c, d, gamma, par)?;
-        if omegas.is_empty() {
+        let (omegas, band) = imaginary_eigenvalues(a, b, c, d, gamma, slowest, par)?;
+        if omegas.is_empty() && band.is_none() {
             return Ok((gamma_lb, peak));
+        }
+        let above = |s: f64| s > gamma * (1.0 + 8.0 * f64::EPSILON);
+        // Unresolved low crossings lie in the band [0, 2ω_u], where σ_max is smooth
+        // and nearly linear in ω² (the poles are far): its maximum there is at an
+        // end; a few points are probed.
+        let mut band_confirmed = false;
+        if let Some(wb) = band {
+            for w in [0.0, 0.5 * wb, wb, 1.5 * wb, 2.0 * wb] {
+                let s = sigma(w);
+                if s > gamma_lb {
+                    (gamma_lb, peak) = (s, w);
+                }
+                band_confirmed |= above(s);
+            }
         }
         // σ_max > γ between consecutive crossings: the midpoints (Bruinsma–Steinbuch),
         // then a local maximization inside each interval so that the next
@@ -91,7 +110,8 @@ fn level_set(
         // candidates is searched (spurious candidates only split intervals), and
         // so is [0, ω₁]: σ_max(G(jω)) is even in ω, so an odd number of
         // nonnegative crossings means σ_max > γ at DC.
-        let mut intervals: Vec<(f64, f64)> = vec![(0.0, omegas[0].0)];
+        let mut intervals: Vec<(f64, f64)> =
+            omegas.first().map(|w| (0.0, w.0)).into_iter().collect();
         intervals.extend(omegas.windows(2).map(|w| (w[0].0, w[1].0)));
         // Raises γ_lb to the best local maximum in the brackets; true when one
         // exceeds the tested level γ.
@@ -103,7 +123,7 @@ fn level_set(
                     gamma_lb = s;
                     peak = w;
                 }
-                confirmed |= s > gamma * (1.0 + 8.0 * f64::EPSILON);
+                confirmed |= above(s);
             }
             confirmed
         };
@@ -113,7 +133,9 @@ fn level_set(
         // the neighbourhood of each crossing that its error may spread over. If
         // still no value above γ is found, the crossings are rounding artifacts at
         // the peak (σ_max ≈ γ there) or spurious candidates: stop.
-        let confirmed = search(&mut intervals.iter().map(|&(lo, hi)| (lo, 0.5 * (lo + hi), hi)))
+        let in_intervals = search(&mut intervals.iter().map(|&(lo, hi)| (lo, 0.5 * (lo + hi), hi)));
+        let confirmed = band_confirmed
+            || in_intervals
             || search(
                 &mut omegas
                     .iter()
@@ -247,10 +269,18 @@ fn local_max(sigma: &impl Fn(f64) -> f64, lo: f64, mid: f64, hi: f64) -> (f64, f
     best
 }
 
-/// `μ = λ²` are trusted to classify `λ` when every `|μ|` exceeds this multiple of
-/// their absolute error `η`: then `ω = √|μ|` is accurate to `η / (2|μ|) ≤ 5e-7`
-/// relative (`√(η/|μ|) ≤ 1e-3` for a nearly double pair).
-const SQUARED_TRUST: f64 = 1e6;
+/// `μ = λ²` are trusted to classify `λ` where `|μ|` exceeds this multiple of their
+/// absolute error `η`: there `ω = √|μ|` is accurate to `η / (2|μ|) ≤ 5e-5`
+/// relative (`√(η/|μ|) ≤ 1e-2` for a nearly double pair).
+const SQUARED_TRUST: f64 = 1e4;
+/// Below `ω_u = √(SQUARED_TRUST · η)` the crossings are not resolved by `μ`; the
+/// whole band `[0, ω_u]` is searched instead when the slowest pole is this many
+/// times farther (σ_max is then smooth and even there, so a golden-section search
+/// finds its maximum; a peak at DC gives such `μ` at every certification).
+const SMOOTH_BAND: f64 = 100.0;
+
+/// Candidate crossings `(ω, relative slack)` and the unresolved band's `ω_u`.
+type Candidates = (Vec<(f64, f64)>, Option<f64>);
 
 /// Sorted nonnegative candidates ω for jω an eigenvalue of H(γ), each with the
 /// relative half-width of the neighbourhood its error may spread over.
@@ -262,16 +292,19 @@ const SQUARED_TRUST: f64 = 1e6;
 /// `|Im μ| ≲ √(η |μ|)`. Every `μ` with `Re μ ≤ η` and `|Im μ|` below that bound
 /// is taken (a spurious candidate only costs σ_max evaluations: the level-set
 /// step keeps only values above γ). ω = √|μ| is accurate to `≈ √(η/|μ|)` relative.
-/// When some `|μ|` is too small for that (slow poles or crossings far below
-/// `‖H‖`), the eigenvalues of the 2n × 2n H(γ) are computed directly.
+/// `μ` too small to resolve give the band `[0, 2ω_u]` (returned as `Some(ω_u)`)
+/// when the slowest pole (modulus `slowest`) is far enough; otherwise the
+/// eigenvalues of the 2n × 2n H(γ) are computed directly.
+#[allow(clippy::too_many_arguments)]
 fn imaginary_eigenvalues(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
     c: MatRef<'_, f64>,
     d: MatRef<'_, f64>,
     gamma: f64,
+    slowest: f64,
     par: Par,
-) -> Result<Vec<(f64, f64)>> {
+) -> Result<Candidates> {
     let n = a.nrows();
     let (f, g_l, g_r, q_l, q_r) = hamiltonian_blocks(a, b, c, d, gamma, par);
     let h = Hamiltonian {
@@ -283,8 +316,13 @@ fn imaginary_eigenvalues(
     };
     let (mu, scale) = squared_eigenvalues(&h, par)?;
     let eta = (n as f64) * f64::EPSILON * scale;
-    let mut omegas: Vec<(f64, f64)> = if mu.iter().all(|m| m.norm() > SQUARED_TRUST * eta) {
+    let mu_u = SQUARED_TRUST * eta;
+    let unresolved = mu.iter().any(|m| m.norm() <= mu_u);
+    let mut band = None;
+    let mut omegas: Vec<(f64, f64)> = if squares_usable(&mu, mu_u, slowest) {
+        band = unresolved.then(|| mu_u.sqrt());
         mu.iter()
+            .filter(|m| m.norm() > mu_u)
             .filter(|m| m.im >= 0.0 && m.re <= eta && m.im <= 2.0 * (eta * m.norm()).sqrt())
             .map(|m| {
                 let slack = (4.0 * (eta / m.norm()).sqrt()).max(CROSSING_SLACK);
@@ -299,7 +337,13 @@ fn imaginary_eigenvalues(
             .collect()
     };
     omegas.sort_by(|x, y| x.0.total_cmp(&y.0));
-    Ok(omegas)
+    Ok((omegas, band))
+}
+
+/// Whether the `μ = λ²` (trusted above `mu_u`) classify the crossings: all
+/// resolved, or the unresolved band `[0, √mu_u]` far below the slowest pole.
+fn squares_usable(mu: &[c64], mu_u: f64, slowest: f64) -> bool {
+    mu.iter().all(|m| m.norm() > mu_u) || slowest > SMOOTH_BAND * mu_u.sqrt()
 }
 
 /// The blocks of H(γ) of the module documentation as `(F, G_l, G_r, Q_l, Q_r)`:
@@ -422,7 +466,7 @@ mod tests {
             expect.0
         );
         assert!(
-            (peak - expect.1).abs() <= 1e-4 * expect.1,
+            (peak - expect.1).abs() <= 1e-4 * expect.1 + 1e-6,
             "{peak} vs {}",
             expect.1
         );
@@ -447,8 +491,56 @@ mod tests {
             q_r: q_r.as_ref(),
         };
         let (mu, scale) = squared_eigenvalues(&h, Par::Seq).unwrap();
-        let eta = 4.0 * f64::EPSILON * scale;
-        mu.iter().all(|m| m.norm() > SQUARED_TRUST * eta)
+        let slowest = (0..4)
+            .map(|i| a[(i, i)].hypot(a[(i, i ^ 1)]))
+            .fold(f64::INFINITY, f64::min);
+        squares_usable(&mu, SQUARED_TRUST * 4.0 * f64::EPSILON * scale, slowest)
+    }
+
+    #[test]
+    fn level_set_peak_at_dc() {
+        // Real poles, a well-damped MIMO system: σ_max peaks at DC.
+        let mut a = Mat::<f64>::zeros(4, 4);
+        for (i, p) in [-1.0, -3.0, -5.0, -7.0].into_iter().enumerate() {
+            a[(i, i)] = p;
+        }
+        a[(0, 1)] = 0.5;
+        let b = Mat::from_fn(4, 2, |i, j| {
+            [[1.0, 0.2], [0.3, 1.0], [0.5, -0.4], [1.0, 2.0]][i][j]
+        });
+        let c = Mat::from_fn(2, 4, |i, j| {
+            [[1.0, 0.0, 2.0, -1.0], [0.5, 1.0, 0.0, 3.0]][i][j]
+        });
+        let sys = [a, b, c, Mat::<f64>::zeros(2, 2)];
+        let [a, b, c, d] = &sys;
+        let g = TransferEvaluator::new(a.as_ref(), b.as_ref(), c.as_ref(), d.as_ref(), Par::Seq)
+            .unwrap();
+        let dc = sigma_max(g.eval(c64::new(0.0, 0.0)).as_ref());
+        // At γ just above the DC peak, H(γ) has a pair ±λ near 0: unresolved μ.
+        let (f, g_l, g_r, q_l, q_r) = hamiltonian_blocks(
+            a.as_ref(),
+            b.as_ref(),
+            c.as_ref(),
+            d.as_ref(),
+            dc * (1.0 + 1e-12),
+            Par::Seq,
+        );
+        let h = Hamiltonian {
+            f: f.as_ref(),
+            g_l: g_l.as_ref(),
+            g_r: g_r.as_ref(),
+            q_l: q_l.as_ref(),
+            q_r: q_r.as_ref(),
+        };
+        let (mu, scale) = squared_eigenvalues(&h, Par::Seq).unwrap();
+        assert!(mu
+            .iter()
+            .any(|m| m.norm() <= SQUARED_TRUST * 4.0 * f64::EPSILON * scale));
+        assert!(squared_trusted(&sys, dc * (1.0 + 1e-12)));
+        check_level_set(&sys, (dc, 0.0), (dc, 0.0));
+        check_level_set(&sys, (0.5 * dc, 0.0), (dc, 0.0));
+        // Crossings inside the unresolved band: found by its probes.
+        check_level_set(&sys, (dc * (1.0 - 1e-9), 0.0), (dc, 0.0));
     }
 
     #[test]
