@@ -90,7 +90,7 @@ pub fn squared_eigenvalues(h: &Hamiltonian<'_>, par: Par) -> Result<(Vec<c64>, f
             "Hamiltonian eigenvalues: matrix has non-finite entries".into(),
         ));
     }
-    paige_van_loan(&mut x, &mut g, &mut q, par);
+    paige_van_loan(&mut x, &mut g, &mut q);
     Ok((eigenvalues(x.as_ref())?, scale))
 }
 
@@ -173,24 +173,19 @@ fn square(h: &Hamiltonian<'_>, par: Par) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
 /// Only what later steps read is kept up to date: all of `X`, the columns `≥ k`
 /// of the skew `G` (its other entries follow by skew symmetry and are not needed
 /// for the eigenvalues), and the rows and columns `≥ j` of `Q` (the others are zero).
-fn paige_van_loan(x: &mut Mat<f64>, g: &mut Mat<f64>, q: &mut Mat<f64>, par: Par) {
+/// Unblocked: each reflection is one pass computing its products with a block and
+/// one pass applying the rank-2 update, about `(50/3) n³` flops in all (splitting
+/// the blocks' updates between two threads gave no measurable gain at n = 400).
+fn paige_van_loan(x: &mut Mat<f64>, g: &mut Mat<f64>, q: &mut Mat<f64>) {
     let n = x.nrows();
     let mut v = vec![0.0; n];
-    let (mut work_x, mut work_gq) = (vec![0.0; 2 * n], vec![0.0; n]);
-    // X on one thread, G and Q on another (the same reflection, independent updates).
+    let mut work = vec![0.0; 2 * n];
+    // The same reflection diag(P, P) on the three stored blocks.
     let mut reflect =
         |x: &mut Mat<f64>, g: &mut Mat<f64>, q: &mut Mat<f64>, v: &[f64], tau, k, c0| {
-            let mut on_x = || reflect_general(x, v, tau, k, c0, &mut work_x);
-            let mut on_gq = || {
-                reflect_skew(g, v, tau, k, 0, &mut work_gq);
-                reflect_skew(q, v, tau, k, c0, &mut work_gq);
-            };
-            if par.degree() > 1 {
-                rayon::join(on_x, on_gq);
-            } else {
-                on_x();
-                on_gq();
-            }
+            reflect_general(x, v, tau, k, c0, &mut work);
+            reflect_skew(g, v, tau, k, 0, &mut work);
+            reflect_skew(q, v, tau, k, c0, &mut work);
         };
     for j in 0..n.saturating_sub(1) {
         let k = j + 1;

@@ -17,6 +17,12 @@
 //! `γ_lb ≤ ‖G‖∞ ≤ (1 + 2 tol) γ_lb`. Convergence is quadratic; the initial bound
 //! usually makes the first test succeed.
 //!
+//! The eigenvalues of H(γ) come from Van Loan's square-reduced method
+//! ([`crate::hamiltonian`]: λ² from an n × n problem, about half the work of the
+//! 2n × 2n one), whose error grows for small |λ|; see `imaginary_eigenvalues`
+//! for how crossings far below ‖H‖ are handled (a probed band near DC, or the
+//! 2n × 2n eigenvalues when a slow pole makes that unsafe).
+//!
 //! | here | SLICOT |
 //! | --- | --- |
 //! | [`hinf_norm`] | `AB13DD` |
