@@ -162,9 +162,9 @@ def test_lightly_damped_mimo_against_slycot():
 @pytest.mark.parametrize("fast", [30.0, 1e3])
 def test_low_frequency_peak_against_slycot(fast):
     # A sharp slow resonance (ω = 0.01, damping 1e-2) under fast well-damped modes, in
-    # a hidden real modal form [[−σ, ω], [−ω, −σ]]: crossings far below ‖H‖, where
-    # the squared Hamiltonian eigenvalues λ² lose accuracy (with fast = 1e3 enough
-    # for the 2n × 2n fallback).
+    # a hidden real modal form [[−σ, ω], [−ω, −σ]]: crossings 3e3 and 1e5 times below
+    # ‖A‖, where the squared Hamiltonian eigenvalues λ² lose accuracy (still resolved
+    # here; the Rust tests cover the band and the 2n × 2n fallback).
     control = pytest.importorskip("control")
     pytest.importorskip("slycot")
     rng = np.random.default_rng(11)
@@ -191,3 +191,35 @@ def test_random_well_damped_against_slycot():
     norm, peak = gramian.hinf_norm(g)
     assert np.linalg.norm(g(1j * peak), 2) == pytest.approx(norm, rel=1e-12)
     assert norm == pytest.approx(control.norm(g.to_control(), "inf"), rel=1e-8)
+
+
+@pytest.mark.parametrize("seed", range(24))
+def test_mixed_random_systems_against_slycot(seed):
+    # Random dense and hidden-modal systems with frequencies over 1e-3 .. 1e2, damping
+    # 1e-3 .. 0.5 and some with D ≠ 0: the square-reduced eigenvalues, their
+    # low-frequency band and the 2n × 2n fallback all occur among these seeds.
+    control = pytest.importorskip("control")
+    pytest.importorskip("slycot")
+    rng = np.random.default_rng(seed)
+    n, m, p = int(rng.integers(2, 40)), int(rng.integers(1, 4)), int(rng.integers(1, 4))
+    kind = seed % 4
+    if kind == 0:
+        a = random_matrix(rng, n)
+        a -= (np.max(np.linalg.eigvals(a).real) + 10 ** rng.uniform(-3, 0)) * np.eye(n)
+    else:
+        k = n // 2
+        w, z = 10 ** rng.uniform(-3 if kind == 1 else -1, 2, k), 10 ** rng.uniform(-3, -0.3, k)
+        a = np.zeros((n, n))
+        for i in range(k):
+            a[2 * i:2 * i + 2, 2 * i:2 * i + 2] = [[-z[i] * w[i], w[i]], [-w[i], -z[i] * w[i]]]
+        if n % 2:
+            a[-1, -1] = -10 ** rng.uniform(-2, 2)
+        q = np.linalg.qr(random_matrix(rng, n))[0]
+        a = q @ a @ q.T
+    d = random_matrix(rng, p, m) if kind == 3 else np.zeros((p, m))
+    g = StateSpace(a, random_matrix(rng, n, m), random_matrix(rng, p, n), d)
+    norm, peak = gramian.hinf_norm(g)
+    ref = control.norm(g.to_control(), "inf")
+    assert ref * (1 - 1e-8) <= norm <= ref * (1 + 1e-5)
+    attained = np.linalg.norm(d, 2) if np.isinf(peak) else np.linalg.norm(g(1j * peak), 2)
+    assert attained == pytest.approx(norm, rel=1e-9)
