@@ -42,6 +42,12 @@ def test_reduce_with_hankel_norm_approximation(capsys):
     assert "a-priori error bound: 3.2871e-02" in text and "‖G − G_r‖∞ = 3.2871e-02" in text
 
 
+def test_reduce_with_schur_bt_matches_balanced_truncation(capsys):
+    assert main(["reduce", "example:enns", "--order", "1", "--method", "schur"]) == 0
+    text = capsys.readouterr().out
+    assert "schur_bt" in text and "a-priori error bound: 6.5741e-02" in text
+
+
 def test_reduce_reports_bad_input(tmp_path, capsys):
     assert main(["reduce", "example:nope", "--order", "1"]) == 2
     assert "unknown example" in capsys.readouterr().err

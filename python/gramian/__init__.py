@@ -13,7 +13,7 @@ from ._core import __version__
 from .hankel import hankel_norm_approximation
 from .lqg import lqg_bt, lqg_characteristic_values
 from .norms import h2_norm, hinf_norm
-from .reduction import Reduction, balanced_truncation, hsv, singular_perturbation
+from .reduction import Reduction, balanced_truncation, hsv, schur_bt, singular_perturbation
 from .shifted import shifted_bt
 from .spectral import stable_spectral_factor
 from .systems import StateSpace, as_statespace
@@ -26,6 +26,7 @@ __all__ = [
     "hsv",
     "balanced_truncation",
     "singular_perturbation",
+    "schur_bt",
     "hankel_norm_approximation",
     "unstable_bt",
     "shifted_bt",

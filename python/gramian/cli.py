@@ -17,6 +17,7 @@ _METHODS = {
     "bt": ("balanced_truncation", {"method": "sqrt"}),
     "balfree": ("balanced_truncation", {"method": "balfree"}),
     "spa": ("singular_perturbation", {}),
+    "schur": ("schur_bt", {}),
     "hna": ("hankel_norm_approximation", {}),
     "unstable": ("unstable_bt", {}),
     "shifted": ("shifted_bt", {}),

@@ -17,7 +17,7 @@ from . import _core
 from .exceptions import UnstableSystemError
 from .systems import StateSpace, as_statespace
 
-__all__ = ["Reduction", "hsv", "balanced_truncation", "singular_perturbation"]
+__all__ = ["Reduction", "hsv", "balanced_truncation", "schur_bt", "singular_perturbation"]
 
 #: Hankel singular values closer than this (relative) count as one repeated value.
 REPEATED_RTOL = _core.repeated_rtol()
@@ -202,6 +202,41 @@ def balanced_truncation(sys, order=None, *, tol=None, method="sqrt") -> Reductio
         sys=_reduced_system(parts, s),
         order=r,
         method=f"balanced_truncation/{method}",
+        hsv=values,
+        error_bound=tail_bound(values, r),
+        T=parts[4],
+        Ti=parts[5],
+        info=info,
+    )
+
+
+def schur_bt(sys, order=None, *, tol=None) -> Reduction:
+    """Schur balanced truncation (Safonov–Chiang) of a stable system.
+
+    No balancing transformation: orthonormal bases ``V_R`` and ``V_L`` of the
+    right and left invariant subspaces of ``P Q`` for its ``order`` largest
+    eigenvalues ``σᵢ²``, then ``E = V_Lᵀ V_R = U_E Σ_E V_Eᵀ``,
+    ``T = V_R V_E Σ_E^{-1/2}`` and ``Ti = Σ_E^{-1/2} U_Eᵀ V_Lᵀ``. The subspaces
+    are taken from the Gramian factors (``P Q Lc V₁ = Lc V₁ Σ₁²``, so
+    ``V_R = orth(Lc V₁)``, ``V_L = orth(Lo U₁)``) instead of Schur forms of the
+    product ``P Q``, which would square the spread of the values. Same transfer
+    function and bound (``2 Σ tail``) as :func:`balanced_truncation`; the
+    reduced model is not balanced, and ``T`` stays well conditioned when the
+    kept Hankel singular values span many orders of magnitude.
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        When ``E`` is numerically singular.
+    """
+    s, bal, values, r, info = _balanced_setup(sys, "schur_bt", order, tol)
+    t0 = time.perf_counter()
+    parts = bal.truncate(r, "schur")
+    info["time_projection"] = time.perf_counter() - t0
+    return Reduction(
+        sys=_reduced_system(parts, s),
+        order=r,
+        method="schur_bt",
         hsv=values,
         error_bound=tail_bound(values, r),
         T=parts[4],

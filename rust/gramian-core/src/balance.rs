@@ -12,6 +12,7 @@
 //! | [`Balancer::hsv`] | `AB13AD` |
 //! | [`Balancer::truncate`] with [`Projection::SquareRoot`] | `AB09AD` (`JOB = 'B'`) |
 //! | [`Balancer::truncate`] with [`Projection::BalancingFree`] | `AB09AD` (`JOB = 'N'`) |
+//! | [`Balancer::truncate`] with [`Projection::Schur`] | — (Safonov–Chiang; MATLAB `schurmr`) |
 //! | [`Balancer::singular_perturbation`] | `AB09BD` |
 
 use crate::error::{require_system, GramianError, Result};
@@ -30,6 +31,11 @@ pub enum Projection {
     /// `T = orth(Lc V₁)`, `Ti = (Wᵀ T)⁻¹ Wᵀ` with `W = orth(Lo U₁)`: same transfer
     /// function, better conditioned projection for nearly non-minimal systems (Varga).
     BalancingFree,
+    /// Safonov–Chiang: orthonormal bases `V_R`, `V_L` of the dominant right and left
+    /// invariant subspaces of `P Q` (here from the factors, see `dominant_bases`),
+    /// `E = V_Lᵀ V_R = U_E Σ_E V_Eᵀ`, `T = V_R V_E Σ_E^{-1/2}`,
+    /// `Ti = Σ_E^{-1/2} U_Eᵀ V_Lᵀ`: same transfer function, no balancing step.
+    Schur,
 }
 
 /// A reduced model `(Ar, Br, Cr, Dr)` and its projection `Ar = Ti A T`
@@ -172,6 +178,7 @@ impl Balancer {
         let (t, ti) = match projection {
             Projection::SquareRoot => self.square_root_basis(order, par),
             Projection::BalancingFree => self.balancing_free_basis(order, par)?,
+            Projection::Schur => self.schur_basis(order, par)?,
         };
         Ok(self.project(t, ti, par))
     }
@@ -287,11 +294,18 @@ impl Balancer {
         (t, tit.transpose().to_owned())
     }
 
-    fn balancing_free_basis(&self, r: usize, par: Par) -> Result<(Mat<f64>, Mat<f64>)> {
+    /// Orthonormal bases `V_R = orth(Lc V₁)` and `V_L = orth(Lo U₁)` of the
+    /// dominant right and left invariant subspaces of `P Q` (`P Q Lc V₁ =
+    /// Lc V₁ Σ₁²`), from the factors rather than from `P Q`, whose formation
+    /// would square the spread of the Hankel singular values.
+    fn dominant_bases(&self, r: usize, par: Par) -> (Mat<f64>, Mat<f64>) {
         let x = self.factor_times(&self.rc, self.v.as_ref().subcols(0, r), par);
         let y = self.factor_times(&self.ro, self.u.as_ref().subcols(0, r), par);
-        let t = x.qr().compute_thin_Q();
-        let w = y.qr().compute_thin_Q();
+        (x.qr().compute_thin_Q(), y.qr().compute_thin_Q())
+    }
+
+    fn balancing_free_basis(&self, r: usize, par: Par) -> Result<(Mat<f64>, Mat<f64>)> {
+        let (t, w) = self.dominant_bases(r, par);
         let mut wt = Mat::<f64>::zeros(r, r);
         matmul(
             wt.as_mut(),
@@ -308,6 +322,57 @@ impl Balancer {
             ));
         }
         Ok((t, ti))
+    }
+
+    /// The bases of [`Projection::Schur`]: with `(V_R, V_L)` from
+    /// [`Self::dominant_bases`], the SVD `E = V_Lᵀ V_R = U_E Σ_E V_Eᵀ` splits `E⁻¹`
+    /// symmetrically.
+    fn schur_basis(&self, r: usize, par: Par) -> Result<(Mat<f64>, Mat<f64>)> {
+        let (vr, vl) = self.dominant_bases(r, par);
+        let mut e = Mat::<f64>::zeros(r, r);
+        matmul(
+            e.as_mut(),
+            Accum::Replace,
+            vl.transpose(),
+            vr.as_ref(),
+            1.0,
+            par,
+        );
+        let (ue, se, ve) = sorted_svd(e.as_ref())?;
+        if r > 0 && se[r - 1] <= (r as f64) * f64::EPSILON * se[0] {
+            return Err(GramianError::Singular(
+                "Schur balanced truncation: the left and right dominant subspaces are \
+                 numerically orthogonal (E = V_Lᵀ V_R is singular)"
+                    .into(),
+            ));
+        }
+        let scale: Vec<f64> = se.iter().map(|s| 1.0 / s.sqrt()).collect();
+        let n = vr.nrows();
+        let mut t = Mat::<f64>::zeros(n, r);
+        matmul(
+            t.as_mut(),
+            Accum::Replace,
+            vr.as_ref(),
+            ve.as_ref(),
+            1.0,
+            par,
+        );
+        let mut tit = Mat::<f64>::zeros(n, r);
+        matmul(
+            tit.as_mut(),
+            Accum::Replace,
+            vl.as_ref(),
+            ue.as_ref(),
+            1.0,
+            par,
+        );
+        for (j, &s) in scale.iter().enumerate() {
+            for i in 0..n {
+                t[(i, j)] *= s;
+                tit[(i, j)] *= s;
+            }
+        }
+        Ok((t, tit.transpose().to_owned()))
     }
 
     fn project(&self, t: Mat<f64>, ti: Mat<f64>, par: Par) -> Reduced {

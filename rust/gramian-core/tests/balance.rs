@@ -1,7 +1,7 @@
-//! Tests of the balancing data built from given Gramians.
+//! Tests of the balancing data built from given Gramians, and of the projections.
 
 use faer::{Mat, Par};
-use gramian_core::balance::Balancer;
+use gramian_core::balance::{Balancer, Projection};
 use gramian_core::lyapunov::solve_continuous_lyapunov_real;
 use gramian_core::GramianError;
 use rand::rngs::StdRng;
@@ -75,4 +75,40 @@ fn indefinite_gramian_is_rejected() {
         Par::Seq,
     );
     assert!(matches!(r, Err(GramianError::InvalidInput(m)) if m.contains("semidefinite")));
+}
+
+#[test]
+fn schur_and_square_root_projections_give_the_same_reduced_system() {
+    let mut rng = StdRng::seed_from_u64(11);
+    let n = 10;
+    let g = randn(&mut rng, n, n);
+    let a = Mat::from_fn(n, n, |i, j| {
+        0.3 * g[(i, j)] - if i == j { 2.0 } else { 0.0 }
+    });
+    let (b, c) = (randn(&mut rng, n, 2), randn(&mut rng, 2, n));
+    let d = Mat::<f64>::zeros(2, 2);
+    let bal = Balancer::new(
+        a.as_ref(),
+        b.as_ref(),
+        c.as_ref(),
+        d.as_ref(),
+        false,
+        Par::Seq,
+    )
+    .unwrap();
+    let r = 4;
+    let sq = bal.truncate(r, Projection::SquareRoot, Par::Seq).unwrap();
+    let sc = bal.truncate(r, Projection::Schur, Par::Seq).unwrap();
+    let (t, ti) = (sc.t.unwrap(), sc.ti.unwrap());
+    // Ti T = I, and the two reduced systems are similar: their Markov
+    // parameters C Aᵏ B agree.
+    let eye = &ti * &t;
+    assert!((&eye - Mat::<f64>::identity(r, r)).norm_l2() < 1e-12);
+    let (mut x, mut y) = (sq.b.clone(), sc.b.clone());
+    for _ in 0..4 {
+        let (mx, my) = (&sq.c * &x, &sc.c * &y);
+        assert!((&mx - &my).norm_l2() <= 1e-10 * mx.norm_l2());
+        x = &sq.a * &x;
+        y = &sc.a * &y;
+    }
 }

@@ -105,7 +105,7 @@ impl PyBalancer {
         self.inner.minimal_order()
     }
 
-    /// Balanced truncation: (Ar, Br, Cr, Dr, T, Ti); method 'sqrt' or 'balfree'.
+    /// Balanced truncation: (Ar, Br, Cr, Dr, T, Ti); method 'sqrt', 'balfree' or 'schur'.
     fn truncate<'py>(
         &self,
         py: Python<'py>,
@@ -115,6 +115,7 @@ impl PyBalancer {
         let projection = match method {
             "sqrt" => Projection::SquareRoot,
             "balfree" => Projection::BalancingFree,
+            "schur" => Projection::Schur,
             _ => return Err(PyValueError::new_err(format!("unknown method {method:?}"))),
         };
         let r = run(py, || {
