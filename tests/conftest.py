@@ -80,8 +80,8 @@ def layouts(a):
     return {"C": np.ascontiguousarray(a), "F": np.asfortranarray(a), "strided": big[::2, ::2]}
 
 
-def scipy_hsv(sys):
-    """Hankel singular values (descending) from scipy's Lyapunov/Stein solvers."""
+def scipy_gramians(sys):
+    """Controllability and observability Gramians from scipy's Lyapunov/Stein solvers."""
     import scipy.linalg as sla
 
     if sys.dt is None:
@@ -90,4 +90,10 @@ def scipy_hsv(sys):
     else:
         p = sla.solve_discrete_lyapunov(sys.A, sys.B @ sys.B.T)
         q = sla.solve_discrete_lyapunov(sys.A.T, sys.C.T @ sys.C)
+    return p, q
+
+
+def scipy_hsv(sys):
+    """Hankel singular values (descending) from scipy's Lyapunov/Stein solvers."""
+    p, q = scipy_gramians(sys)
     return np.sort(np.sqrt(np.abs(np.linalg.eigvals(p @ q))))[::-1]

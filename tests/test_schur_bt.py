@@ -16,7 +16,7 @@ import gramian
 from gramian import StateSpace
 from gramian.systems import error_system
 
-from conftest import random_matrix, rel, stable_matrix
+from conftest import random_matrix, rel, scipy_gramians, stable_matrix
 
 
 def _random_system(rng, n, m=2, p=3, *, discrete=False):
@@ -31,12 +31,7 @@ def _random_system(rng, n, m=2, p=3, *, discrete=False):
 
 def _scipy_schur_bt(sys, r):
     """Safonov–Chiang with scipy: returns (Ar, Br, Cr)."""
-    if sys.dt is None:
-        p = sla.solve_continuous_lyapunov(sys.A, -sys.B @ sys.B.T)
-        q = sla.solve_continuous_lyapunov(sys.A.T, -sys.C.T @ sys.C)
-    else:
-        p = sla.solve_discrete_lyapunov(sys.A, sys.B @ sys.B.T)
-        q = sla.solve_discrete_lyapunov(sys.A.T, sys.C.T @ sys.C)
+    p, q = scipy_gramians(sys)
     ev = np.sort(np.linalg.eigvals(p @ q).real)[::-1]
     cut = 0.5 * (ev[r - 1] + ev[r])
     _, vr, k1 = sla.schur(p @ q, sort=lambda x, y=None: np.real(x) > cut)
@@ -75,8 +70,7 @@ def test_against_scipy_and_balanced_truncation(seed, discrete):
 def test_range_of_t_is_the_dominant_invariant_subspace(rng):
     g = _random_system(rng, 15)
     red = gramian.schur_bt(g, 5)
-    p = sla.solve_continuous_lyapunov(g.A, -g.B @ g.B.T)
-    q = sla.solve_continuous_lyapunov(g.A.T, -g.C.T @ g.C)
+    p, q = scipy_gramians(g)
     m = p @ q
     # (I − T Ti) P Q T = 0: P Q maps range(T) into itself.
     resid = (np.eye(15) - red.T @ red.Ti) @ m @ red.T

@@ -194,14 +194,19 @@ def balanced_truncation(sys, order=None, *, tol=None, method="sqrt") -> Reductio
     """
     if method not in ("sqrt", "balfree"):
         raise ValueError(f"method must be 'sqrt' or 'balfree', got {method!r}")
-    s, bal, values, r, info = _balanced_setup(sys, "balanced_truncation", order, tol)
+    return _projected(sys, order, tol, method, f"balanced_truncation/{method}")
+
+
+def _projected(sys, order, tol, projection: str, name: str) -> Reduction:
+    """Truncation by one of the core's projections ('sqrt', 'balfree', 'schur')."""
+    s, bal, values, r, info = _balanced_setup(sys, name.split("/")[0], order, tol)
     t0 = time.perf_counter()
-    parts = bal.truncate(r, method)
+    parts = bal.truncate(r, projection)
     info["time_projection"] = time.perf_counter() - t0
     return Reduction(
         sys=_reduced_system(parts, s),
         order=r,
-        method=f"balanced_truncation/{method}",
+        method=name,
         hsv=values,
         error_bound=tail_bound(values, r),
         T=parts[4],
@@ -229,20 +234,7 @@ def schur_bt(sys, order=None, *, tol=None) -> Reduction:
     numpy.linalg.LinAlgError
         When ``E`` is numerically singular.
     """
-    s, bal, values, r, info = _balanced_setup(sys, "schur_bt", order, tol)
-    t0 = time.perf_counter()
-    parts = bal.truncate(r, "schur")
-    info["time_projection"] = time.perf_counter() - t0
-    return Reduction(
-        sys=_reduced_system(parts, s),
-        order=r,
-        method="schur_bt",
-        hsv=values,
-        error_bound=tail_bound(values, r),
-        T=parts[4],
-        Ti=parts[5],
-        info=info,
-    )
+    return _projected(sys, order, tol, "schur", "schur_bt")
 
 
 def singular_perturbation(sys, order=None, *, tol=None) -> Reduction:

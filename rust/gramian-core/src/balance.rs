@@ -280,18 +280,11 @@ impl Balancer {
     }
 
     fn square_root_basis(&self, r: usize, par: Par) -> (Mat<f64>, Mat<f64>) {
-        let n = self.a.nrows();
         let scale: Vec<f64> = self.hsv[..r].iter().map(|s| 1.0 / s.sqrt()).collect();
-        let mut t = self.factor_times(&self.rc, self.v.as_ref().subcols(0, r), par);
+        let t = self.factor_times(&self.rc, self.v.as_ref().subcols(0, r), par);
         // Tiᵀ = Lo U₁ Σ₁^{-1/2}
-        let mut tit = self.factor_times(&self.ro, self.u.as_ref().subcols(0, r), par);
-        for (j, &s) in scale.iter().enumerate() {
-            for i in 0..n {
-                t[(i, j)] *= s;
-                tit[(i, j)] *= s;
-            }
-        }
-        (t, tit.transpose().to_owned())
+        let tit = self.factor_times(&self.ro, self.u.as_ref().subcols(0, r), par);
+        scaled_pair(t, tit, &scale)
     }
 
     /// Orthonormal bases `V_R = orth(Lc V₁)` and `V_L = orth(Lo U₁)` of the
@@ -366,13 +359,7 @@ impl Balancer {
             1.0,
             par,
         );
-        for (j, &s) in scale.iter().enumerate() {
-            for i in 0..n {
-                t[(i, j)] *= s;
-                tit[(i, j)] *= s;
-            }
-        }
-        Ok((t, tit.transpose().to_owned()))
+        Ok(scaled_pair(t, tit, &scale))
     }
 
     fn project(&self, t: Mat<f64>, ti: Mat<f64>, par: Par) -> Reduced {
@@ -422,6 +409,18 @@ impl Balancer {
             ti: Some(ti),
         }
     }
+}
+
+/// `(T S, (Tiᵀ S)ᵀ)` for `S = diag(scale)`: the two bases of a projection with
+/// their columns scaled alike.
+fn scaled_pair(mut t: Mat<f64>, mut tit: Mat<f64>, scale: &[f64]) -> (Mat<f64>, Mat<f64>) {
+    for (j, &s) in scale.iter().enumerate() {
+        for i in 0..t.nrows() {
+            t[(i, j)] *= s;
+            tit[(i, j)] *= s;
+        }
+    }
+    (t, tit.transpose().to_owned())
 }
 
 /// A factor `L` with `X = L Lᵀ` of a symmetric positive semidefinite `X`:

@@ -12,16 +12,26 @@ fn randn(rng: &mut StdRng, m: usize, n: usize) -> Mat<f64> {
     Mat::from_fn(m, n, |_, _| StandardNormal.sample(rng))
 }
 
-#[test]
-fn from_lyapunov_gramians_matches_the_hammarling_route() {
-    let mut rng = StdRng::seed_from_u64(7);
-    let n = 12;
+/// A random stable system `(A, B, C, 0)` (n states, m inputs, p outputs):
+/// `A = 0.3 G − 2 I` with Gaussian `G`.
+fn stable_system(
+    seed: u64,
+    n: usize,
+    m: usize,
+    p: usize,
+) -> (Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>) {
+    let mut rng = StdRng::seed_from_u64(seed);
     let g = randn(&mut rng, n, n);
     let a = Mat::from_fn(n, n, |i, j| {
         0.3 * g[(i, j)] - if i == j { 2.0 } else { 0.0 }
     });
-    let (b, c) = (randn(&mut rng, n, 2), randn(&mut rng, 3, n));
-    let d = Mat::<f64>::zeros(3, 2);
+    let (b, c) = (randn(&mut rng, n, m), randn(&mut rng, p, n));
+    (a, b, c, Mat::zeros(p, m))
+}
+
+#[test]
+fn from_lyapunov_gramians_matches_the_hammarling_route() {
+    let (a, b, c, d) = stable_system(7, 12, 2, 3);
     // A P + P Aᵀ = −B Bᵀ and Aᵀ Q + Q A = −Cᵀ C
     let bbt = -(&b * b.transpose());
     let ctc = -(c.transpose() * &c);
@@ -79,14 +89,7 @@ fn indefinite_gramian_is_rejected() {
 
 #[test]
 fn schur_and_square_root_projections_give_the_same_reduced_system() {
-    let mut rng = StdRng::seed_from_u64(11);
-    let n = 10;
-    let g = randn(&mut rng, n, n);
-    let a = Mat::from_fn(n, n, |i, j| {
-        0.3 * g[(i, j)] - if i == j { 2.0 } else { 0.0 }
-    });
-    let (b, c) = (randn(&mut rng, n, 2), randn(&mut rng, 2, n));
-    let d = Mat::<f64>::zeros(2, 2);
+    let (a, b, c, d) = stable_system(11, 10, 2, 2);
     let bal = Balancer::new(
         a.as_ref(),
         b.as_ref(),
