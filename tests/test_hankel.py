@@ -36,7 +36,7 @@ def _slycot_hinf(sys):
     control = pytest.importorskip("control")
     pytest.importorskip("slycot")
     dt = 0 if sys.dt is None else sys.dt
-    return float(control.norm(control.ss(sys.A, sys.B, sys.C, sys.D, dt), "inf"))
+    return float(control.norm(control.ss(sys.A, sys.B, sys.C, sys.D, dt), "inf", tol=1e-10))
 
 
 def test_enns_simple_example():

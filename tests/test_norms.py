@@ -34,11 +34,11 @@ def test_hinf_against_slycot(seed):
     n, m, p = 12, 2, 3
     a = stable_matrix(rng, n, margin=0.05)
     g = StateSpace(a, random_matrix(rng, n, m), random_matrix(rng, p, n), random_matrix(rng, p, m))
-    ref = control.norm(g.to_control(), "inf")
+    ref = control.norm(g.to_control(), "inf", tol=1e-10)
     norm, peak = gramian.hinf_norm(g)
-    # SLICOT's AB13DD (python-control's tolerance) is accurate to ~1e-7 here; ours is
-    # an attained value σ_max(G(jω_peak)), so it may only lie above SLICOT's.
-    assert ref * (1 - 1e-9) <= norm <= ref * (1 + 1e-6)
+    # AB13DD at tol = 1e-10 (python-control's default, 1e-6, leaves it up to ~5e-7
+    # low); ours is an attained value σ_max(G(jω_peak)).
+    assert ref * (1 - 1e-9) <= norm <= ref * (1 + 1e-8)
     assert np.linalg.norm(g(1j * peak), 2) == pytest.approx(norm, rel=1e-12)
     grid = np.concatenate([np.linspace(0.99 * peak, 1.01 * peak, 2001), np.logspace(-3, 3, 2000)])
     assert max(np.linalg.norm(x, 2) for x in g.freqresp(grid)) <= norm * (1 + 1e-9)
@@ -58,7 +58,7 @@ def test_discrete_norms():
     a = random_matrix(rng, 8)
     a *= 0.9 / np.max(np.abs(np.linalg.eigvals(a)))
     g = StateSpace(a, random_matrix(rng, 8, 2), random_matrix(rng, 2, 8), random_matrix(rng, 2, 2), dt=0.5)
-    ref = control.norm(g.to_control(), "inf")
+    ref = control.norm(g.to_control(), "inf", tol=1e-10)
     norm, peak = gramian.hinf_norm(g)
     assert norm == pytest.approx(ref, rel=1e-8)
     assert np.linalg.norm(g.freqresp([peak])[0], 2) == pytest.approx(norm, rel=1e-8)
@@ -79,7 +79,7 @@ def test_flexible_structure_norm_against_slycot():
     pytest.importorskip("slycot")
     g = examples.flexible_structure(modes=30)
     norm, _ = gramian.hinf_norm(g)
-    assert norm == pytest.approx(control.norm(g.to_control(), "inf"), rel=1e-8)
+    assert norm == pytest.approx(control.norm(g.to_control(), "inf", tol=1e-10), rel=1e-8)
 
 
 def _modal_system(rng, freqs, zetas, m, p):
@@ -117,11 +117,11 @@ def test_many_lightly_damped_peaks(modes):
     assert np.min(np.abs(freqs - peak) / freqs) < 2e-3  # at one of the resonances
     control = pytest.importorskip("control")
     pytest.importorskip("slycot")
-    ref = control.norm(g.to_control(), "inf")
+    ref = control.norm(g.to_control(), "inf", tol=1e-10)
     # σ_max evaluated on the Schur basis has a relative error of about ε‖A‖/(distance
     # to the nearest pole): 2e-9 at the slowest mode here (‖A‖ ≈ 300, distance 7e-5),
     # where a modal-form solve is exact; so 1e-8 (the accuracy target) here.
-    assert ref * (1 - 1e-8) <= norm <= ref * (1 + 1e-6)
+    assert ref * (1 - 1e-8) <= norm <= ref * (1 + 1e-8)
 
 
 def test_peaks_close_together():
@@ -156,7 +156,7 @@ def test_lightly_damped_mimo_against_slycot():
     g = examples.flexible_structure(modes=60)
     norm, peak = gramian.hinf_norm(g)
     assert np.linalg.norm(g(1j * peak), 2) == pytest.approx(norm, rel=1e-12)
-    assert norm == pytest.approx(control.norm(g.to_control(), "inf"), rel=1e-8)
+    assert norm == pytest.approx(control.norm(g.to_control(), "inf", tol=1e-10), rel=1e-8)
 
 
 @pytest.mark.parametrize("fast", [30.0, 1e3])
@@ -176,8 +176,8 @@ def test_low_frequency_peak_against_slycot(fast):
     g = StateSpace(q @ a @ q.T, q @ random_matrix(rng, 6, 2), random_matrix(rng, 2, 6) @ q.T)
     norm, peak = _check_attained_and_maximal(g, freqs, 5e-2)
     assert peak == pytest.approx(freqs[0], rel=2e-2)
-    ref = control.norm(g.to_control(), "inf")
-    assert ref * (1 - 1e-8) <= norm <= ref * (1 + 1e-6)
+    ref = control.norm(g.to_control(), "inf", tol=1e-10)
+    assert ref * (1 - 1e-8) <= norm <= ref * (1 + 1e-8)
 
 
 def test_random_well_damped_against_slycot():
@@ -190,7 +190,7 @@ def test_random_well_damped_against_slycot():
     g = StateSpace(a, random_matrix(rng, n, 2), random_matrix(rng, 2, n))
     norm, peak = gramian.hinf_norm(g)
     assert np.linalg.norm(g(1j * peak), 2) == pytest.approx(norm, rel=1e-12)
-    assert norm == pytest.approx(control.norm(g.to_control(), "inf"), rel=1e-8)
+    assert norm == pytest.approx(control.norm(g.to_control(), "inf", tol=1e-10), rel=1e-8)
 
 
 @pytest.mark.parametrize("seed", range(24))
@@ -219,7 +219,7 @@ def test_mixed_random_systems_against_slycot(seed):
     d = random_matrix(rng, p, m) if kind == 3 else np.zeros((p, m))
     g = StateSpace(a, random_matrix(rng, n, m), random_matrix(rng, p, n), d)
     norm, peak = gramian.hinf_norm(g)
-    ref = control.norm(g.to_control(), "inf")
-    assert ref * (1 - 1e-8) <= norm <= ref * (1 + 1e-5)
+    ref = control.norm(g.to_control(), "inf", tol=1e-10)
+    assert ref * (1 - 1e-8) <= norm <= ref * (1 + 1e-8)
     attained = np.linalg.norm(d, 2) if np.isinf(peak) else np.linalg.norm(g(1j * peak), 2)
     assert attained == pytest.approx(norm, rel=1e-9)

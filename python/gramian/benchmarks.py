@@ -225,9 +225,9 @@ def _reduction_cases(rng: np.random.Generator) -> Iterator[Case]:
     n = 400
     a = stable_matrix(n, rng)
     g = StateSpace(a, rng.standard_normal((n, 2)), rng.standard_normal((2, n)))
-    ref = control.norm(g.to_control(), "inf")
+    ref = control.norm(g.to_control(), "inf", tol=1e-10)
     yield Case("hinf_norm", str(n), lambda: hinf_norm(g),
-               {"SLICOT AB13DD (control.norm)": lambda: (control.norm(g.to_control(), "inf"), None)},
+               {"SLICOT AB13DD (control.norm, tol=1e-10)": lambda: (control.norm(g.to_control(), "inf", tol=1e-10), None)},
                lambda out: abs(out[0] - ref) / ref)
 
 
