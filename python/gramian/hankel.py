@@ -11,7 +11,7 @@ import time
 
 import numpy as np
 
-from .reduction import REPEATED_RTOL, Reduction, _balanced_setup, _reduced_system
+from .reduction import Reduction, _balanced_setup, _reduced_system, same_value
 
 __all__ = ["hankel_norm_approximation", "distinct_tail_bound"]
 
@@ -26,7 +26,7 @@ def distinct_tail_bound(values: np.ndarray, r: int, minimal_order: int | None = 
     nmin = len(values) if minimal_order is None else minimal_order
     total, head = 0.0, None
     for x in values[r:nmin]:
-        if head is None or abs(head - x) > REPEATED_RTOL * max(abs(head), abs(x)):
+        if head is None or not same_value(head, x):
             head = x
             total += x
     return float(total + 2.0 * np.sum(values[nmin:]))

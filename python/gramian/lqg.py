@@ -80,7 +80,6 @@ def lqg_bt(sys, order=None, *, tol=None) -> Reduction:
         is ``2 Σ_{k>r} μ_k/√(1+μ_k²)``, a bound on the H∞ error of the normalized
         right coprime factors (continuous time; None in discrete time, where
         ``info['coprime_factor_bound']`` gives the same expression unproven).
-        ``info['riccati_residuals']`` holds the relative residuals of X and Y.
     """
     s = as_statespace(sys)
     info: dict[str, Any] = {}

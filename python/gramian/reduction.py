@@ -85,6 +85,23 @@ def tail_bound(values: np.ndarray, r: int) -> float:
     return float(2.0 * np.sum(values[r:]))
 
 
+def check_order_or_tol(order, tol, n: int) -> Optional[int]:
+    """Validate the ``order=`` / ``tol=`` pair of a reduction of an n-state system.
+
+    Exactly one must be given; returns `order` as an int in ``0..n`` (or None).
+    """
+    if (order is None) == (tol is None):
+        raise ValueError("give exactly one of order= (number of states) or tol= (error bound)")
+    if order is None:
+        return None
+    if isinstance(order, bool) or not isinstance(order, (int, np.integer)):
+        raise ValueError(f"order must be an integer, got {order!r}")
+    order = int(order)
+    if not 0 <= order <= n:
+        raise ValueError(f"order must be between 0 and {n} (the number of states), got {order}")
+    return order
+
+
 def select_order(
     values: np.ndarray,
     order: Optional[int],
@@ -102,14 +119,8 @@ def select_order(
     n = len(values)
     max_order = n if max_order is None else max_order
     warnings_ = info.setdefault("warnings", []) if info is not None else []
-    if (order is None) == (tol is None):
-        raise ValueError("give exactly one of order= (number of states) or tol= (error bound)")
+    order = check_order_or_tol(order, tol, n)
     if order is not None:
-        if isinstance(order, bool) or not isinstance(order, (int, np.integer)):
-            raise ValueError(f"order must be an integer, got {order!r}")
-        order = int(order)
-        if not 0 <= order <= n:
-            raise ValueError(f"order must be between 0 and {n} (the number of states), got {order}")
         if order > max_order:
             warnings_.append(
                 f"order {order} reduced to {max_order}, the order of a minimal realization "
@@ -130,9 +141,13 @@ def select_order(
     return max_order
 
 
-def _repeated(values: np.ndarray, r: int) -> bool:
-    a, b = values[r - 1], values[r]
+def same_value(a: float, b: float) -> bool:
+    """Whether two Hankel singular values count as one repeated value."""
     return bool(abs(a - b) <= REPEATED_RTOL * max(abs(a), abs(b)) and a > 0)
+
+
+def _repeated(values: np.ndarray, r: int) -> bool:
+    return same_value(values[r - 1], values[r])
 
 
 def _previous_cut(values, r):

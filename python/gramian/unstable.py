@@ -21,7 +21,7 @@ import numpy as np
 from . import _core
 from .exceptions import LinAlgError, LinAlgWarning
 from .hankel import hankel_norm_approximation
-from .reduction import Reduction, balanced_truncation, singular_perturbation
+from .reduction import Reduction, balanced_truncation, check_order_or_tol, singular_perturbation
 from .systems import StateSpace, as_statespace
 
 __all__ = ["Decomposition", "additive_decomposition", "stability_scale", "unstable_bt"]
@@ -202,16 +202,7 @@ def unstable_bt(sys, order=None, *, tol=None, method="bt", margin=None) -> Reduc
     s = as_statespace(sys)
     if method not in _METHODS:
         raise ValueError(f"method must be 'bt', 'balfree', 'spa' or 'hna', got {method!r}")
-    if (order is None) == (tol is None):
-        raise ValueError("give exactly one of order= (number of states) or tol= (error bound)")
-    if order is not None:
-        if isinstance(order, bool) or not isinstance(order, (int, np.integer)):
-            raise ValueError(f"order must be an integer, got {order!r}")
-        order = int(order)
-        if not 0 <= order <= s.n:
-            raise ValueError(
-                f"order must be between 0 and {s.n} (the number of states), got {order}"
-            )
+    order = check_order_or_tol(order, tol, s.n)
     dec = additive_decomposition(s, margin=margin)
     gs, gu = dec.stable, dec.unstable
     n_u, k = gu.n, gs.n

@@ -326,6 +326,19 @@ mod tests {
     use rand::{Rng, SeedableRng};
     use rand_distr::StandardNormal;
 
+    /// The decomposition with the default margin, on one thread.
+    fn split(a: &Mat<f64>, b: &Mat<f64>, c: &Mat<f64>, discrete: bool) -> Decomposition {
+        stable_antistable(
+            a.as_ref(),
+            b.as_ref(),
+            c.as_ref(),
+            discrete,
+            DEFAULT_MARGIN,
+            Par::Seq,
+        )
+        .unwrap()
+    }
+
     fn random(rows: usize, cols: usize, rng: &mut StdRng) -> Mat<f64> {
         Mat::from_fn(rows, cols, |_, _| rng.sample(StandardNormal))
     }
@@ -405,15 +418,7 @@ mod tests {
             3,
             &mut rng,
         );
-        let dec = stable_antistable(
-            a.as_ref(),
-            b.as_ref(),
-            c.as_ref(),
-            false,
-            DEFAULT_MARGIN,
-            Par::Seq,
-        )
-        .unwrap();
+        let dec = split(&a, &b, &c, false);
         check(&a, &b, &c, &dec, 4);
         for l in eigenvalues(dec.stable.a.as_ref()) {
             assert!(l.re < 0.0);
@@ -435,15 +440,7 @@ mod tests {
         // C (sI − A)⁻¹ B = G_s(s) + G_u(s) at a real test point s.
         let mut rng = StdRng::seed_from_u64(2);
         let (a, b, c) = system(&[-2.0, 1.0, 3.0], &[(-1.0, 4.0)], 1, 1, &mut rng);
-        let dec = stable_antistable(
-            a.as_ref(),
-            b.as_ref(),
-            c.as_ref(),
-            false,
-            DEFAULT_MARGIN,
-            Par::Seq,
-        )
-        .unwrap();
+        let dec = split(&a, &b, &c, false);
         let eval = |a: &Mat<f64>, b: &Mat<f64>, c: &Mat<f64>, s: f64| -> f64 {
             let n = a.nrows();
             if n == 0 {
@@ -474,15 +471,7 @@ mod tests {
             2,
             &mut rng,
         );
-        let dec = stable_antistable(
-            a.as_ref(),
-            b.as_ref(),
-            c.as_ref(),
-            true,
-            DEFAULT_MARGIN,
-            Par::Seq,
-        )
-        .unwrap();
+        let dec = split(&a, &b, &c, true);
         check(&a, &b, &c, &dec, 4);
         for l in eigenvalues(dec.stable.a.as_ref()) {
             assert!(l.norm() < 1.0);
@@ -511,15 +500,7 @@ mod tests {
         let mut rng = StdRng::seed_from_u64(5);
         for re in [[-1.0, -2.0, -3.0], [1.0, 0.0, 2.0]] {
             let (a, b, c) = system(&re, &[], 2, 1, &mut rng);
-            let dec = stable_antistable(
-                a.as_ref(),
-                b.as_ref(),
-                c.as_ref(),
-                false,
-                DEFAULT_MARGIN,
-                Par::Seq,
-            )
-            .unwrap();
+            let dec = split(&a, &b, &c, false);
             let k = if re[0] < 0.0 { 3 } else { 0 };
             check(&a, &b, &c, &dec, k);
             assert_eq!(dec.y_norm, 0.0);
@@ -586,15 +567,7 @@ mod tests {
         let mi = m.partial_piv_lu().inverse();
         let a = mul(mul(mi.as_ref(), d.as_ref()).as_ref(), m.as_ref());
         let (b, c) = (random(6, 1, &mut rng), random(1, 6, &mut rng));
-        let dec = stable_antistable(
-            a.as_ref(),
-            b.as_ref(),
-            c.as_ref(),
-            false,
-            DEFAULT_MARGIN,
-            Par::Seq,
-        )
-        .unwrap();
+        let dec = split(&a, &b, &c, false);
         assert_eq!(dec.unstable.a.nrows(), 4);
         assert!(dec.cond < 1e6, "cond {}", dec.cond);
         let eye = Mat::<f64>::identity(6, 6);

@@ -312,14 +312,8 @@ fn imaginary_eigenvalues(
     par: Par,
 ) -> Result<Candidates> {
     let n = a.nrows();
-    let (f, g_l, g_r, q_l, q_r) = hamiltonian_blocks(a, b, c, d, gamma, par);
-    let h = Hamiltonian {
-        f: f.as_ref(),
-        g_l: g_l.as_ref(),
-        g_r: g_r.as_ref(),
-        q_l: q_l.as_ref(),
-        q_r: q_r.as_ref(),
-    };
+    let blocks = hamiltonian_blocks(a, b, c, d, gamma, par);
+    let h = blocks.view();
     let (mu, scale) = squared_eigenvalues(&h, par)?;
     let eta = (n as f64) * f64::EPSILON * scale;
     let mu_u = SQUARED_TRUST * eta;
@@ -352,10 +346,29 @@ fn squares_usable(mu: &[c64], mu_u: f64, slowest: f64) -> bool {
     mu.iter().all(|m| m.norm() > mu_u) || slowest > SMOOTH_BAND * mu_u.sqrt()
 }
 
-/// The blocks of H(γ) of the module documentation as `(F, G_l, G_r, Q_l, Q_r)`:
-/// `F = A − B R⁻¹ Dᵀ C`, `G = G_l G_rᵀ = −γ B R⁻¹ Bᵀ`, `Q = Q_l Q_rᵀ = γ Cᵀ S⁻¹ C`
-/// (γ > ‖D‖₂).
-#[allow(clippy::type_complexity)]
+/// The owned blocks of H(γ); [`HamiltonianBlocks::view`] lends them as a [`Hamiltonian`].
+struct HamiltonianBlocks {
+    f: Mat<f64>,
+    g_l: Mat<f64>,
+    g_r: Mat<f64>,
+    q_l: Mat<f64>,
+    q_r: Mat<f64>,
+}
+
+impl HamiltonianBlocks {
+    fn view(&self) -> Hamiltonian<'_> {
+        Hamiltonian {
+            f: self.f.as_ref(),
+            g_l: self.g_l.as_ref(),
+            g_r: self.g_r.as_ref(),
+            q_l: self.q_l.as_ref(),
+            q_r: self.q_r.as_ref(),
+        }
+    }
+}
+
+/// The blocks of H(γ) of the module documentation: `F = A − B R⁻¹ Dᵀ C`,
+/// `G = G_l G_rᵀ = −γ B R⁻¹ Bᵀ`, `Q = Q_l Q_rᵀ = γ Cᵀ S⁻¹ C` (γ > ‖D‖₂).
 fn hamiltonian_blocks(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
@@ -363,7 +376,7 @@ fn hamiltonian_blocks(
     d: MatRef<'_, f64>,
     gamma: f64,
     par: Par,
-) -> (Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>) {
+) -> HamiltonianBlocks {
     let n = a.nrows();
     let (p, m) = d.shape();
     let g2 = gamma * gamma;
@@ -387,13 +400,13 @@ fn hamiltonian_blocks(
     matmul(f.as_mut(), Accum::Add, b, rinv_dtc.as_ref(), -1.0, par);
     let g_l = Mat::from_fn(n, m, |i, j| -gamma * b[(i, j)]);
     let q_l = Mat::from_fn(n, p, |i, j| gamma * c[(j, i)]);
-    (
+    HamiltonianBlocks {
         f,
         g_l,
-        rinv_bt.transpose().to_owned(),
+        g_r: rinv_bt.transpose().to_owned(),
         q_l,
-        sinv_c.transpose().to_owned(),
-    )
+        q_r: sinv_c.transpose().to_owned(),
+    }
 }
 
 /// Largest singular value (0 for an empty matrix), real or complex.
@@ -478,10 +491,10 @@ mod tests {
         );
     }
 
-    /// Whether the square-reduced eigenvalues are used for H(γ) (not the fallback).
-    fn squared_trusted(sys: &[Mat<f64>; 4], gamma: f64) -> bool {
+    /// `μ = λ²` of H(γ) and their error scale.
+    fn squared_spectrum(sys: &[Mat<f64>; 4], gamma: f64) -> (Vec<c64>, f64) {
         let [a, b, c, d] = sys;
-        let (f, g_l, g_r, q_l, q_r) = hamiltonian_blocks(
+        let blocks = hamiltonian_blocks(
             a.as_ref(),
             b.as_ref(),
             c.as_ref(),
@@ -489,14 +502,13 @@ mod tests {
             gamma,
             Par::Seq,
         );
-        let h = Hamiltonian {
-            f: f.as_ref(),
-            g_l: g_l.as_ref(),
-            g_r: g_r.as_ref(),
-            q_l: q_l.as_ref(),
-            q_r: q_r.as_ref(),
-        };
-        let (mu, scale) = squared_eigenvalues(&h, Par::Seq).unwrap();
+        squared_eigenvalues(&blocks.view(), Par::Seq).unwrap()
+    }
+
+    /// Whether the square-reduced eigenvalues are used for H(γ) (not the fallback).
+    fn squared_trusted(sys: &[Mat<f64>; 4], gamma: f64) -> bool {
+        let a = &sys[0];
+        let (mu, scale) = squared_spectrum(sys, gamma);
         let slowest = (0..4)
             .map(|i| a[(i, i)].hypot(a[(i, i ^ 1)]))
             .fold(f64::INFINITY, f64::min);
@@ -523,22 +535,7 @@ mod tests {
             .unwrap();
         let dc = sigma_max(g.eval(c64::new(0.0, 0.0)).as_ref());
         // At γ just above the DC peak, H(γ) has a pair ±λ near 0: unresolved μ.
-        let (f, g_l, g_r, q_l, q_r) = hamiltonian_blocks(
-            a.as_ref(),
-            b.as_ref(),
-            c.as_ref(),
-            d.as_ref(),
-            dc * (1.0 + 1e-12),
-            Par::Seq,
-        );
-        let h = Hamiltonian {
-            f: f.as_ref(),
-            g_l: g_l.as_ref(),
-            g_r: g_r.as_ref(),
-            q_l: q_l.as_ref(),
-            q_r: q_r.as_ref(),
-        };
-        let (mu, scale) = squared_eigenvalues(&h, Par::Seq).unwrap();
+        let (mu, scale) = squared_spectrum(&sys, dc * (1.0 + 1e-12));
         assert!(mu
             .iter()
             .any(|m| m.norm() <= SQUARED_TRUST * 4.0 * f64::EPSILON * scale));

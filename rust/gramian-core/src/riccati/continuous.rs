@@ -6,7 +6,7 @@
 //! `SB02MD` (`dico = 'C'`) with the reduction of `SB02OD`'s generalized data done
 //! by explicit inverses of the (checked) well-conditioned `E` and `R`.
 
-use super::scaling::{apply, symplectic_scaling, unscale_solution};
+use super::scaling::{scaled, unscale_solution};
 use super::standard::reduce;
 use super::subspace::{stable_solution, Subspace};
 use super::Problem;
@@ -17,13 +17,7 @@ use faer::{Mat, Par};
 pub(crate) fn schur_solution(p: &Problem<'_>, balanced: bool, par: Par) -> Result<Subspace> {
     let n = p.a.nrows();
     let std = reduce(p, par)?;
-    let (mut a, mut g, mut q) = (std.a, std.g, std.q);
-    let d = if balanced {
-        symplectic_scaling(a.as_ref(), g.as_ref(), q.as_ref())
-    } else {
-        vec![1.0; n]
-    };
-    apply(&d, &mut a, &mut g, &mut q);
+    let (a, g, q, d) = scaled(std.a, std.g, std.q, balanced);
     let h = Mat::<f64>::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
         (true, true) => a[(i, j)],
         (true, false) => -g[(i, j - n)],

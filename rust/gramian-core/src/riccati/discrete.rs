@@ -13,7 +13,7 @@
 //! gives `λ = 0` and `λ = ∞`, i.e. `μ = −1` and `μ = 1`: no special case.
 
 use super::condition::rcond_lu;
-use super::scaling::{apply, symplectic_scaling, unscale_solution};
+use super::scaling::{scaled, unscale_solution};
 use super::standard::{reduce, RCOND_SINGULAR};
 use super::subspace::{stable_solution, Subspace};
 use super::Problem;
@@ -40,15 +40,8 @@ fn pencil_sum(a: &Mat<f64>, g: &Mat<f64>, q: &Mat<f64>, sigma: f64) -> Mat<f64> 
 
 /// Schur-method solution of the discrete equation (before refinement).
 pub(crate) fn schur_solution(p: &Problem<'_>, balanced: bool, par: Par) -> Result<Subspace> {
-    let n = p.a.nrows();
     let std = reduce(p, par)?;
-    let (mut a, mut g, mut q) = (std.a, std.g, std.q);
-    let d = if balanced {
-        symplectic_scaling(a.as_ref(), g.as_ref(), q.as_ref())
-    } else {
-        vec![1.0; n]
-    };
-    apply(&d, &mut a, &mut g, &mut q);
+    let (a, g, q, d) = scaled(std.a, std.g, std.q, balanced);
     let plus = pencil_sum(&a, &g, &q, 1.0);
     let minus = pencil_sum(&a, &g, &q, -1.0);
     let plus_lu = plus.partial_piv_lu();

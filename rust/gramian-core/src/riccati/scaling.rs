@@ -84,8 +84,25 @@ pub(crate) fn symplectic_scaling(
         .collect()
 }
 
+/// `(A', G', Q', d)`: the standard form scaled by [`symplectic_scaling`] when
+/// `balanced` (otherwise unchanged, `d = 1`).
+pub(crate) fn scaled(
+    mut a: Mat<f64>,
+    mut g: Mat<f64>,
+    mut q: Mat<f64>,
+    balanced: bool,
+) -> (Mat<f64>, Mat<f64>, Mat<f64>, Vec<f64>) {
+    let d = if balanced {
+        symplectic_scaling(a.as_ref(), g.as_ref(), q.as_ref())
+    } else {
+        vec![1.0; a.nrows()]
+    };
+    apply(&d, &mut a, &mut g, &mut q);
+    (a, g, q, d)
+}
+
 /// Applies `A' = D⁻¹ A D`, `G' = D⁻¹ G D⁻¹`, `Q' = D Q D` in place.
-pub(crate) fn apply(d: &[f64], a: &mut Mat<f64>, g: &mut Mat<f64>, q: &mut Mat<f64>) {
+fn apply(d: &[f64], a: &mut Mat<f64>, g: &mut Mat<f64>, q: &mut Mat<f64>) {
     let n = d.len();
     for j in 0..n {
         for i in 0..n {
