@@ -311,3 +311,42 @@ def test_h2_norm_static_discrete_gain_near_overflow():
     d = np.array([[1.2573e154], [-1.321e154]])
     g = gramian.StateSpace(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((2, 0)), d, dt=1.0)
     assert gramian.h2_norm(g) == pytest.approx(math.hypot(1.2573e154, 1.321e154), rel=1e-15)
+
+
+@pytest.mark.parametrize("discrete", [False, True])
+@pytest.mark.parametrize("level", [1e-3, 1e-5])
+def test_error_system_norm_against_ab13dd_and_grid(discrete, level, rng):
+    """‖G − G_r‖∞ of a balanced truncation: a realization whose states cancel.
+
+    Its norm (≈ 2σ_{r+1}) is far below ‖B‖‖C‖, the case the core computes on a
+    balanced minimal realization (`mor/minimal.rs`); the value must still be an
+    attained one, agree with AB13DD on the plain realization, and bound a dense
+    grid refined around the peak. (Deeper truncations, 1e-8·σ₁, leave values of
+    this realization only accurate to about 1e-7, numpy's evaluation 1e-5 in
+    discrete time; checked in extended precision.)
+    """
+    control = pytest.importorskip("control")
+    pytest.importorskip("slycot")
+    n, dt = 40, (0.1 if discrete else None)
+    a = schur_stable_matrix(rng, n, radius=0.95) if discrete else stable_matrix(rng, n, margin=0.05)
+    g = StateSpace(a, random_matrix(rng, n, 2), random_matrix(rng, 3, n), dt=dt)
+    order = int(np.sum(gramian.hsv(g) > level * gramian.hsv(g)[0]))
+    red = gramian.balanced_truncation(g, order)
+    err = gramian.interconnect.difference(g, red.sys)
+    norm, peak = gramian.hinf_norm(err)
+    ref = control.norm(err.to_control(), "inf", tol=1e-10)
+    assert norm == pytest.approx(ref, rel=1e-6)
+    z = np.exp(1j * peak * dt) if discrete else 1j * peak
+    assert np.linalg.norm(err(z), 2) == pytest.approx(norm, rel=1e-9)
+    top = np.pi / dt if discrete else 1e4
+    grid = np.concatenate([np.linspace(0.98 * peak, 1.02 * peak, 2001),
+                           np.logspace(-4, np.log10(top), 3000)])
+    grid = grid[grid <= top]
+    pts = np.exp(1j * grid * dt) if discrete else 1j * grid
+    # numpy, batched: G(s) = C (sI − A)⁻¹ B + D at every point
+    resolvent = pts[:, None, None] * np.eye(err.n) - err.A
+    values = np.linalg.svd(err.C @ np.linalg.solve(resolvent, err.B) + err.D, compute_uv=False)
+    assert values.max() <= norm * (1 + 1e-7)
+    assert red.error_bound >= norm * (1 - 1e-9)
+    # L∞ (the weighted-error path) gives the same on a stable system.
+    assert gramian.weighted_error(g, red)[0] == pytest.approx(norm, rel=1e-9)

@@ -3,9 +3,11 @@
 
 use crate::convert::{parallelism, to_numpy, view};
 use crate::errors::run;
-use faer::{c64, MatRef, Par};
+use faer::c64;
+use gramian_core::mor::minimal;
 use gramian_core::systems::equilibrate::Scope;
-use gramian_core::systems::{equilibrate, frequency, norms};
+use gramian_core::systems::norms::Spectrum;
+use gramian_core::systems::{equilibrate, frequency};
 use numpy::ndarray::Array3;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
@@ -60,7 +62,7 @@ fn hinf_norm_continuous<'py>(
     d: PyReadonlyArray2<'py, f64>,
     tol: f64,
 ) -> PyResult<(f64, f64)> {
-    system_norm(py, [&a, &b, &c, &d], tol, norms::hinf_norm)
+    system_norm(py, [&a, &b, &c, &d], tol, false, Spectrum::Stable)
 }
 
 /// (‖G‖∞, θ_peak) of a discrete-time system, θ in radians per sample; (inf, NaN)
@@ -74,7 +76,7 @@ fn hinf_norm_discrete<'py>(
     d: PyReadonlyArray2<'py, f64>,
     tol: f64,
 ) -> PyResult<(f64, f64)> {
-    system_norm(py, [&a, &b, &c, &d], tol, norms::hinf_norm_discrete)
+    system_norm(py, [&a, &b, &c, &d], tol, true, Spectrum::Stable)
 }
 
 /// (‖G‖_L∞, ω_peak) on the imaginary axis of a continuous-time system that may
@@ -88,7 +90,7 @@ fn linf_norm_continuous<'py>(
     d: PyReadonlyArray2<'py, f64>,
     tol: f64,
 ) -> PyResult<(f64, f64)> {
-    system_norm(py, [&a, &b, &c, &d], tol, norms::linf_norm)
+    system_norm(py, [&a, &b, &c, &d], tol, false, Spectrum::OffAxis)
 }
 
 /// (‖G‖_L∞, θ_peak) on the unit circle of a discrete-time system that may be
@@ -102,7 +104,7 @@ fn linf_norm_discrete<'py>(
     d: PyReadonlyArray2<'py, f64>,
     tol: f64,
 ) -> PyResult<(f64, f64)> {
-    system_norm(py, [&a, &b, &c, &d], tol, norms::linf_norm_discrete)
+    system_norm(py, [&a, &b, &c, &d], tol, true, Spectrum::OffAxis)
 }
 
 /// Diagonal state equilibration (power-of-2 similarity x = D x̃):
@@ -163,24 +165,28 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     Ok(())
 }
 
-/// A core norm of `(A, B, C, D)` with its tolerance and threads: `(value, peak)`.
-type SystemNorm = for<'a> fn(
-    MatRef<'a, f64>,
-    MatRef<'a, f64>,
-    MatRef<'a, f64>,
-    MatRef<'a, f64>,
-    f64,
-    Par,
-) -> gramian_core::error::Result<(f64, f64)>;
-
-/// A core norm `(value, peak)` of the system `(A, B, C, D)`, GIL released: the one
-/// body of the four norm bindings.
+/// The core norm `(value, peak)` of the system `(A, B, C, D)` (H∞ or L∞ by
+/// `spectrum`, in the time domain of `discrete`), with the balanced minimal
+/// realization for cancelling states, GIL released: the one body of the four
+/// norm bindings.
 fn system_norm(
     py: Python<'_>,
     [a, b, c, d]: [&PyReadonlyArray2<'_, f64>; 4],
     tol: f64,
-    norm: SystemNorm,
+    discrete: bool,
+    spectrum: Spectrum,
 ) -> PyResult<(f64, f64)> {
     let (av, bv, cv, dv) = (view(a, "A")?, view(b, "B")?, view(c, "C")?, view(d, "D")?);
-    run(py, || norm(av, bv, cv, dv, tol, parallelism(av.nrows())))
+    run(py, || {
+        minimal::system_norm(
+            av,
+            bv,
+            cv,
+            dv,
+            tol,
+            parallelism(av.nrows()),
+            discrete,
+            spectrum,
+        )
+    })
 }

@@ -53,8 +53,9 @@
 use crate::error::{GramianError, Result};
 use crate::mor::balance::{Balancer, Projection, Reduced};
 use crate::mor::decompose::stable_antistable;
+use crate::mor::minimal::system_norm;
 use crate::systems::bilinear::{bilinear, Direction};
-use crate::systems::norms::hinf_norm;
+use crate::systems::norms::Spectrum;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};
 
@@ -290,13 +291,16 @@ fn error_norm(
     ce.as_mut().subcols_mut(0, n).copy_from(c);
     ce.as_mut().subcols_mut(n, k).copy_from(-cr);
     let de = d - dr;
-    let (norm, _) = hinf_norm(
+    // An error system: its states cancel, the case of the balanced minimal realization.
+    let (norm, _) = system_norm(
         ae.as_ref(),
         be.as_ref(),
         ce.as_ref(),
         de.as_ref(),
         ERROR_NORM_TOL,
         par,
+        false,
+        Spectrum::Stable,
     )?;
     Ok(norm)
 }

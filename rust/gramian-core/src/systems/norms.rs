@@ -78,7 +78,7 @@ pub fn hinf_norm(
     tol: f64,
     par: Par,
 ) -> Result<(f64, f64)> {
-    continuous_norm(a, b, c, d, tol, par, Spectrum::Stable)
+    continuous_norm(a, b, c, d, tol, par, Spectrum::Stable, None)
 }
 
 /// `(‖G‖_L∞, ω_peak)`: `sup_ω σ_max(G(jω))` of a continuous-time system whose
@@ -100,12 +100,12 @@ pub fn linf_norm(
     tol: f64,
     par: Par,
 ) -> Result<(f64, f64)> {
-    continuous_norm(a, b, c, d, tol, par, Spectrum::OffAxis)
+    continuous_norm(a, b, c, d, tol, par, Spectrum::OffAxis, None)
 }
 
 /// Which spectra of `A` a norm accepts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Spectrum {
+pub enum Spectrum {
     /// H∞: `(∞, NaN)` unless every pole is in the open left half plane (disc).
     Stable,
     /// L∞: any poles, `(∞, ω)` only for a pole on the axis (circle) at ω.
@@ -116,7 +116,60 @@ enum Spectrum {
 /// 1 in discrete time, times `max(1, ‖A‖_F)`) of the axis count as on it.
 pub const AXIS_TOL: f64 = 100.0 * f64::EPSILON;
 
+/// A realization with (nearly) the transfer function of a given stable one on
+/// which the level-set iteration resolves its crossings: the caller's remedy for
+/// realizations whose states cancel, such as the error system `G − G_r` of a good
+/// reduction (its Hamiltonian, with blocks of size `‖B‖²/γ` and `‖C‖²/γ` for a
+/// small norm γ, is too badly scaled for the squared-eigenvalue method).
+/// [`crate::mor::minimal`] supplies the balanced minimal realization; without
+/// one, the iteration falls back to the eigenvalues of the `2n × 2n` H(γ).
+pub trait Rerealize {
+    /// A realization of the stable `(A, B, C)` within `tail` in H∞, or `None`
+    /// when there is none.
+    fn rerealize(
+        &self,
+        a: MatRef<'_, f64>,
+        b: MatRef<'_, f64>,
+        c: MatRef<'_, f64>,
+        tail: f64,
+        par: Par,
+    ) -> Option<Rerealized>;
+}
+
+/// `(Ã, B̃, C̃)` with `‖C (sI − A)⁻¹ B − C̃ (sI − Ã)⁻¹ B̃‖∞ ≤ bound`.
+pub struct Rerealized {
+    pub a: Mat<f64>,
+    pub b: Mat<f64>,
+    pub c: Mat<f64>,
+    pub bound: f64,
+}
+
+/// Any of the four norms ([`hinf_norm`], [`linf_norm`] and their discrete-time
+/// forms: `discrete` selects the time domain, `spectrum` H∞ or L∞), with
+/// `rerealize` used where the given realization's Hamiltonian cannot be resolved
+/// by the squared-eigenvalue method (see [`Rerealize`]). The result has the
+/// guarantee of [`hinf_norm`], `γ ≤ ‖G‖ ≤ (1 + 2 tol) γ`, in either case.
+#[allow(clippy::too_many_arguments)]
+pub fn system_norm(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+    d: MatRef<'_, f64>,
+    tol: f64,
+    par: Par,
+    discrete: bool,
+    spectrum: Spectrum,
+    rerealize: Option<&dyn Rerealize>,
+) -> Result<(f64, f64)> {
+    if discrete {
+        discrete_norm(a, b, c, d, tol, par, spectrum, rerealize)
+    } else {
+        continuous_norm(a, b, c, d, tol, par, spectrum, rerealize)
+    }
+}
+
 /// [`hinf_norm`] or [`linf_norm`] of a continuous-time system.
+#[allow(clippy::too_many_arguments)]
 fn continuous_norm(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
@@ -125,11 +178,12 @@ fn continuous_norm(
     tol: f64,
     par: Par,
     spectrum: Spectrum,
+    rerealize: Option<&dyn Rerealize>,
 ) -> Result<(f64, f64)> {
     let Some(s) = Scaled::new(a, b, c, d, tol, true)? else {
         return Ok(trivial(d));
     };
-    let (gamma, omega) = scaled_norm(&s, tol, par, spectrum)?;
+    let (gamma, omega) = scaled_norm(&s, tol, par, spectrum, rerealize)?;
     Ok((gamma * s.alpha, omega * s.beta))
 }
 
@@ -152,7 +206,7 @@ pub fn hinf_norm_discrete(
     tol: f64,
     par: Par,
 ) -> Result<(f64, f64)> {
-    discrete_norm(a, b, c, d, tol, par, Spectrum::Stable)
+    discrete_norm(a, b, c, d, tol, par, Spectrum::Stable, None)
 }
 
 /// `(‖G‖_L∞, θ_peak)`: `sup_θ σ_max(G(e^{jθ}))` of a discrete-time system whose
@@ -169,10 +223,11 @@ pub fn linf_norm_discrete(
     tol: f64,
     par: Par,
 ) -> Result<(f64, f64)> {
-    discrete_norm(a, b, c, d, tol, par, Spectrum::OffAxis)
+    discrete_norm(a, b, c, d, tol, par, Spectrum::OffAxis, None)
 }
 
 /// [`hinf_norm_discrete`] or [`linf_norm_discrete`].
+#[allow(clippy::too_many_arguments)]
 fn discrete_norm(
     a: MatRef<'_, f64>,
     b: MatRef<'_, f64>,
@@ -181,6 +236,7 @@ fn discrete_norm(
     tol: f64,
     par: Par,
     spectrum: Spectrum,
+    rerealize: Option<&dyn Rerealize>,
 ) -> Result<(f64, f64)> {
     let Some(s) = Scaled::new(a, b, c, d, tol, false)? else {
         return Ok(trivial(d));
@@ -220,6 +276,7 @@ fn discrete_norm(
         tol,
         par,
         spectrum,
+        rerealize,
     )?;
     if gamma.is_infinite() && spectrum == Spectrum::Stable {
         // The map keeps stability; a pole pushed onto the axis by rounding.
@@ -333,7 +390,13 @@ impl Scaled {
 }
 
 /// [`hinf_norm`] or [`linf_norm`] of a scaled, nonempty system.
-fn scaled_norm(s: &Scaled, tol: f64, par: Par, spectrum: Spectrum) -> Result<(f64, f64)> {
+fn scaled_norm(
+    s: &Scaled,
+    tol: f64,
+    par: Par,
+    spectrum: Spectrum,
+    rerealize: Option<&dyn Rerealize>,
+) -> Result<(f64, f64)> {
     let (a, b, c, d) = (s.a.as_ref(), s.b.as_ref(), s.c.as_ref(), s.d.as_ref());
     let g = TransferEvaluator::new(a, b, c, d, par)?;
     let poles = g.poles();
@@ -364,7 +427,10 @@ fn scaled_norm(s: &Scaled, tol: f64, par: Par, spectrum: Spectrum) -> Result<(f6
     if gamma_lb == 0.0 {
         return Ok((0.0, 0.0));
     }
-    level_set(a, b, c, d, &g, (gamma_lb, peak), tol, par)
+    // Only a stable realization can be rerealized (balanced).
+    let stable = poles.iter().all(|p| p.re < 0.0);
+    let rerealize = rerealize.filter(|_| stable);
+    level_set(a, b, c, d, &g, (gamma_lb, peak), tol, par, rerealize)
 }
 
 /// The level-set iteration from the lower bound `(γ_lb, ω)` (γ_lb ≥ ‖D‖₂, > 0)
@@ -379,6 +445,7 @@ fn level_set(
     start: (f64, f64),
     tol: f64,
     par: Par,
+    rerealize: Option<&dyn Rerealize>,
 ) -> Result<(f64, f64)> {
     let sigma = |w: f64| sigma_max(g.eval(c64::new(0.0, w)).as_ref());
     let (mut gamma_lb, mut peak) = start;
@@ -387,9 +454,29 @@ fn level_set(
         .iter()
         .map(|p| p.norm())
         .fold(f64::INFINITY, f64::min);
+    // A strongly cancelling realization is rerealized before any Hamiltonian is
+    // formed (its squared eigenvalues would be unusable); a milder one when they
+    // turn out to be.
+    let cancelling = b.norm_l2() * c.norm_l2() > CANCELLATION_RATIO * gamma_lb * a.norm_l2();
+    if let Some(r) = rerealize.filter(|_| cancelling) {
+        if let Some(result) = rerealized_norm(r, a, b, c, d, (gamma_lb, peak), &sigma, tol, par) {
+            return result;
+        }
+    }
     for _ in 0..MAX_STEPS {
         let gamma = (1.0 + 2.0 * tol) * gamma_lb;
-        let (omegas, band) = imaginary_eigenvalues(a, b, c, d, gamma, slowest, par)?;
+        let (omegas, band) = match imaginary_eigenvalues(a, b, c, d, gamma, slowest, par)? {
+            Crossings::Resolved(found) => found,
+            Crossings::Unresolved(blocks) => {
+                let remedy = rerealize.and_then(|r| {
+                    rerealized_norm(r, a, b, c, d, (gamma_lb, peak), &sigma, tol, par)
+                });
+                match remedy {
+                    Some(result) => return result,
+                    None => dense_crossings(&blocks, par)?,
+                }
+            }
+        };
         if omegas.is_empty() && band.is_none() {
             return Ok((gamma_lb, peak));
         }
@@ -452,6 +539,11 @@ fn level_set(
         "H∞ level-set iteration did not converge in {MAX_STEPS} steps (last lower bound {gamma_lb})"
     )))
 }
+
+/// `‖B‖_F ‖C‖_F / (γ_lb ‖A‖_F)` above which the states of a realization cancel so
+/// much that its Hamiltonian (blocks `‖B‖²/γ`, `‖C‖²/γ` against `‖A‖`) is
+/// rerealized at once (a speed choice only: the result has the same guarantee).
+const CANCELLATION_RATIO: f64 = 1e4;
 
 /// Largest number of poles whose frequencies `Im p` seed the lower bound, the
 /// least damped first (all resonant ones for n ≤ 2000: n evaluations of O(n²)
@@ -599,6 +691,59 @@ const SMOOTH_BAND: f64 = 100.0;
 /// Candidate crossings `(ω, relative slack)` and the unresolved band's `ω_u`.
 type Candidates = (Vec<(f64, f64)>, Option<f64>);
 
+/// What the squared eigenvalues of H(γ) tell about its imaginary eigenvalues.
+enum Crossings {
+    /// The candidates (see [`imaginary_eigenvalues`]).
+    Resolved(Candidates),
+    /// Too inaccurate near the slowest poles: H(γ) is returned for a dense solve.
+    Unresolved(Box<HamiltonianBlocks>),
+}
+
+/// The norm through a better realization `(Ã, B̃, C̃, D)` from `rerealize`, with
+/// `‖G − G̃‖∞ ≤ δ ≤ tol γ_lb / 4`: `γ̃` and its peak `ω̃` to `tol / 2`, then
+/// `γ = σ_max(G(jω̃))` on the given realization (a true lower bound), or the
+/// current bound if larger. `‖G‖ ≤ (1 + tol) γ̃ + δ ≤ (1 + tol)(γ + δ) + δ ≤
+/// (1 + 2 tol) γ`: the guarantee of the iteration. `None` when `rerealize`
+/// has no realization (or its norm fails): the caller goes dense.
+#[allow(clippy::too_many_arguments)]
+fn rerealized_norm(
+    rerealize: &dyn Rerealize,
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+    d: MatRef<'_, f64>,
+    (gamma_lb, peak): (f64, f64),
+    sigma: &impl Fn(f64) -> f64,
+    tol: f64,
+    par: Par,
+) -> Option<Result<(f64, f64)>> {
+    let r = rerealize.rerealize(a, b, c, 0.25 * tol * gamma_lb, par)?;
+    let (_, omega) = continuous_norm(
+        r.a.as_ref(),
+        r.b.as_ref(),
+        r.c.as_ref(),
+        d,
+        0.5 * tol,
+        par,
+        Spectrum::OffAxis,
+        None,
+    )
+    .ok()?;
+    let at_peak = if omega.is_finite() {
+        (sigma(omega), omega)
+    } else {
+        (sigma_max(d), f64::INFINITY)
+    };
+    if !at_peak.0.is_finite() {
+        return None;
+    }
+    Some(Ok(if at_peak.0 >= gamma_lb {
+        at_peak
+    } else {
+        (gamma_lb, peak)
+    }))
+}
+
 /// Sorted nonnegative candidates ω for jω an eigenvalue of H(γ), each with the
 /// relative half-width of the neighbourhood its error may spread over.
 ///
@@ -611,7 +756,7 @@ type Candidates = (Vec<(f64, f64)>, Option<f64>);
 /// step keeps only values above γ). ω = √|μ| is accurate to `≈ √(η/|μ|)` relative.
 /// `μ` too small to resolve give the band `[0, 2ω_u]` (returned as `Some(ω_u)`)
 /// when the slowest pole (modulus `slowest`) is far enough; otherwise the
-/// eigenvalues of the 2n × 2n H(γ) are computed directly.
+/// crossings are [`Crossings::Unresolved`] (for [`dense_crossings`]).
 #[allow(clippy::too_many_arguments)]
 fn imaginary_eigenvalues(
     a: MatRef<'_, f64>,
@@ -621,34 +766,40 @@ fn imaginary_eigenvalues(
     gamma: f64,
     slowest: f64,
     par: Par,
-) -> Result<Candidates> {
+) -> Result<Crossings> {
     let n = a.nrows();
     let blocks = hamiltonian_blocks(a, b, c, d, gamma, par);
-    let h = blocks.view();
-    let (mu, scale) = squared_eigenvalues(&h, par)?;
+    let (mu, scale) = squared_eigenvalues(&blocks.view(), par)?;
     let eta = (n as f64) * f64::EPSILON * scale;
     let mu_u = SQUARED_TRUST * eta;
+    if !squares_usable(&mu, mu_u, slowest) {
+        return Ok(Crossings::Unresolved(Box::new(blocks)));
+    }
     let unresolved = mu.iter().any(|m| m.norm() <= mu_u);
-    let mut band = None;
-    let mut omegas: Vec<(f64, f64)> = if squares_usable(&mu, mu_u, slowest) {
-        band = unresolved.then(|| mu_u.sqrt());
-        mu.iter()
-            .filter(|m| m.norm() > mu_u)
-            .filter(|m| m.im >= 0.0 && m.re <= eta && m.im <= 2.0 * (eta * m.norm()).sqrt())
-            .map(|m| {
-                let slack = (4.0 * (eta / m.norm()).sqrt()).max(CROSSING_SLACK);
-                (m.norm().sqrt(), slack)
-            })
-            .collect()
-    } else {
-        eigenvalues(h.dense(par)?.as_ref())?
-            .iter()
-            .filter(|l| l.im >= 0.0 && l.re.abs() <= 1e-8 * l.norm().max(1.0))
-            .map(|l| (l.im, CROSSING_SLACK))
-            .collect()
-    };
+    let band = unresolved.then(|| mu_u.sqrt());
+    let mut omegas: Vec<(f64, f64)> = mu
+        .iter()
+        .filter(|m| m.norm() > mu_u)
+        .filter(|m| m.im >= 0.0 && m.re <= eta && m.im <= 2.0 * (eta * m.norm()).sqrt())
+        .map(|m| {
+            let slack = (4.0 * (eta / m.norm()).sqrt()).max(CROSSING_SLACK);
+            (m.norm().sqrt(), slack)
+        })
+        .collect();
     omegas.sort_by(|x, y| x.0.total_cmp(&y.0));
-    Ok((omegas, band))
+    Ok(Crossings::Resolved((omegas, band)))
+}
+
+/// Candidate crossings from the eigenvalues of the `2n × 2n` H(γ) itself
+/// (accurate for small `|λ|` too; about twice the work of the squared method).
+fn dense_crossings(blocks: &HamiltonianBlocks, par: Par) -> Result<Candidates> {
+    let mut omegas: Vec<(f64, f64)> = eigenvalues(blocks.view().dense(par)?.as_ref())?
+        .iter()
+        .filter(|l| l.im >= 0.0 && l.re.abs() <= 1e-8 * l.norm().max(1.0))
+        .map(|l| (l.im, CROSSING_SLACK))
+        .collect();
+    omegas.sort_by(|x, y| x.0.total_cmp(&y.0));
+    Ok((omegas, None))
 }
 
 /// Whether the `μ = λ²` (trusted above `mu_u`) classify the crossings: all
@@ -790,6 +941,7 @@ mod tests {
             start,
             1e-12,
             Par::Seq,
+            None,
         )
         .unwrap();
         assert!(

@@ -1,0 +1,222 @@
+//! Balanced minimal realization for the norms of error systems.
+//!
+//! A realization whose states nearly cancel — the error system `G − G_r` of a good
+//! reduction, or a weighted error `(K − K_r) W` — has a transfer function far
+//! smaller than its `‖B‖ ‖C‖`; the Hamiltonian of its H∞/L∞ level-set test then
+//! has blocks of size `‖B‖²/γ`, `‖C‖²/γ`, too badly scaled for the squared-
+//! eigenvalue method, and the iteration would need the dense `2n × 2n`
+//! eigenvalues. Its Hankel singular values are at most `‖G‖∞`, so in balanced
+//! coordinates `‖B‖² ≤ 2 ‖A‖ σ₁` is of the size of the norm again, and most
+//! states can be truncated: keeping the leading `r` of them (square-root balanced
+//! truncation, Tombs–Postlethwaite) changes the transfer function by at most
+//! `δ = 2 Σ_{i>r} σ_i` (Glover's bound), which [`BalancedRealization`] keeps
+//! below the tolerance [`crate::systems::norms::system_norm`] gives it.
+//!
+//! | here | counterpart |
+//! | --- | --- |
+//! | [`BalancedRealization`] | SLICOT `TB01PD`-like minimal realization by `AB09AD` (`JOB = 'B'`) at tolerance δ |
+//! | [`system_norm`] | SLICOT `AB13DD` on that realization |
+
+use crate::error::Result;
+use crate::mor::balance::{Balancer, Projection};
+use crate::systems::norms::{self, Rerealize, Rerealized, Spectrum};
+use faer::{Mat, MatRef, Par};
+
+/// The balanced truncation of a stable continuous-time system to the fewest
+/// states whose error bound `2 Σ_{i>r} σ_i` stays within the allowed tail.
+pub struct BalancedRealization;
+
+impl Rerealize for BalancedRealization {
+    fn rerealize(
+        &self,
+        a: MatRef<'_, f64>,
+        b: MatRef<'_, f64>,
+        c: MatRef<'_, f64>,
+        tail: f64,
+        par: Par,
+    ) -> Option<Rerealized> {
+        let d = Mat::<f64>::zeros(c.nrows(), b.ncols());
+        let balancer = Balancer::new(a, b, c, d.as_ref(), false, par).ok()?;
+        let order = truncation_order(balancer.hsv(), balancer.minimal_order(), tail)?;
+        let bound = 2.0 * balancer.hsv()[order..].iter().sum::<f64>();
+        let reduced = balancer.truncate(order, Projection::SquareRoot, par).ok()?;
+        Some(Rerealized {
+            a: reduced.a,
+            b: reduced.b,
+            c: reduced.c,
+            bound,
+        })
+    }
+}
+
+/// The smallest `r ≤ minimal` with `2 Σ_{i>r} σ_i ≤ tail` (σ sorted decreasing),
+/// or `None` when even the minimal order exceeds it.
+fn truncation_order(hsv: &[f64], minimal: usize, tail: f64) -> Option<usize> {
+    let mut order = hsv.len();
+    let mut sum = 0.0;
+    while order > 0 && 2.0 * (sum + hsv[order - 1]) <= tail {
+        sum += hsv[order - 1];
+        order -= 1;
+    }
+    (order <= minimal).then_some(order)
+}
+
+/// [`norms::system_norm`] with [`BalancedRealization`] as the remedy for
+/// cancelling realizations: the four H∞/L∞ norms as the library's users get them.
+#[allow(clippy::too_many_arguments)]
+pub fn system_norm(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+    d: MatRef<'_, f64>,
+    tol: f64,
+    par: Par,
+    discrete: bool,
+    spectrum: Spectrum,
+) -> Result<(f64, f64)> {
+    norms::system_norm(
+        a,
+        b,
+        c,
+        d,
+        tol,
+        par,
+        discrete,
+        spectrum,
+        Some(&BalancedRealization),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::rngs::StdRng;
+    use rand::{Rng, SeedableRng};
+    use rand_distr::StandardNormal;
+
+    fn random(rows: usize, cols: usize, rng: &mut StdRng) -> Mat<f64> {
+        Mat::from_fn(rows, cols, |_, _| rng.sample(StandardNormal))
+    }
+
+    #[test]
+    fn truncation_order_keeps_the_tail_within_the_allowance() {
+        let hsv = [1.0, 1e-3, 1e-6, 1e-9, 0.0];
+        assert_eq!(truncation_order(&hsv, 4, 1e-12), Some(4));
+        assert_eq!(truncation_order(&hsv, 4, 2.1e-9), Some(3));
+        assert_eq!(truncation_order(&hsv, 4, 2.1e-6), Some(2));
+        assert_eq!(truncation_order(&hsv, 4, 10.0), Some(0));
+        // a tail above the allowance beyond the minimal order: no realization
+        assert_eq!(truncation_order(&hsv, 2, 1e-12), None);
+    }
+
+    /// `G − G_r` for the balanced truncation of a random stable system to the
+    /// states with `σ > 1e-6 σ₁`: `(A_e, B_e, C_e, D_e)` and `2 Σ_{i>r} σ_i`.
+    fn error_system(discrete: bool, seed: u64) -> ([Mat<f64>; 4], f64) {
+        let mut rng = StdRng::seed_from_u64(seed);
+        let (n, m, p) = (30, 2, 3);
+        let scale = 1.0 / (n as f64).sqrt();
+        let mut a = random(n, n, &mut rng) * scale * if discrete { 0.6 } else { 1.0 };
+        if !discrete {
+            for i in 0..n {
+                a[(i, i)] -= 3.0;
+            }
+        }
+        let (b, c) = (random(n, m, &mut rng), random(p, n, &mut rng));
+        let d = Mat::<f64>::zeros(p, m);
+        let bal = Balancer::new(
+            a.as_ref(),
+            b.as_ref(),
+            c.as_ref(),
+            d.as_ref(),
+            discrete,
+            Par::Seq,
+        )
+        .unwrap();
+        let r = bal
+            .hsv()
+            .iter()
+            .filter(|&&s| s > 1e-6 * bal.hsv()[0])
+            .count();
+        assert!(r < n);
+        let red = bal.truncate(r, Projection::SquareRoot, Par::Seq).unwrap();
+        let ae = Mat::from_fn(n + r, n + r, |i, j| match (i < n, j < n) {
+            (true, true) => a[(i, j)],
+            (false, false) => red.a[(i - n, j - n)],
+            _ => 0.0,
+        });
+        let be = Mat::from_fn(
+            n + r,
+            m,
+            |i, j| if i < n { b[(i, j)] } else { red.b[(i - n, j)] },
+        );
+        let ce = Mat::from_fn(
+            p,
+            n + r,
+            |i, j| if j < n { c[(i, j)] } else { -red.c[(i, j - n)] },
+        );
+        let bound = 2.0 * bal.hsv()[r..].iter().sum::<f64>();
+        ([ae, be, ce, d - &red.d], bound)
+    }
+
+    #[test]
+    fn error_system_norm_agrees_with_the_dense_iteration() {
+        for discrete in [false, true] {
+            for seed in [1, 2, 3] {
+                let ([a, b, c, d], bound) = error_system(discrete, seed);
+                let tol = 1e-10;
+                let args = (a.as_ref(), b.as_ref(), c.as_ref(), d.as_ref());
+                let ours = system_norm(
+                    args.0,
+                    args.1,
+                    args.2,
+                    args.3,
+                    tol,
+                    Par::Seq,
+                    discrete,
+                    Spectrum::Stable,
+                )
+                .unwrap();
+                let dense = norms::system_norm(
+                    args.0,
+                    args.1,
+                    args.2,
+                    args.3,
+                    tol,
+                    Par::Seq,
+                    discrete,
+                    Spectrum::Stable,
+                    None,
+                )
+                .unwrap();
+                // The values of this realization carry about 1e-9 relative noise.
+                assert!(
+                    (ours.0 - dense.0).abs() <= 1e-8 * dense.0,
+                    "{discrete} {seed}: {ours:?} vs {dense:?}"
+                );
+                assert!(
+                    ours.0 <= bound * (1.0 + 1e-9),
+                    "{ours:?} above the bound {bound}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn balanced_realization_truncates_the_cancelling_states() {
+        let ([a, b, c, _], _) = error_system(false, 4);
+        let tail = 1e-14;
+        let r = BalancedRealization
+            .rerealize(a.as_ref(), b.as_ref(), c.as_ref(), tail, Par::Seq)
+            .unwrap();
+        let k = r.a.nrows();
+        assert!(k < a.nrows(), "{k} states kept of {}", a.nrows());
+        assert_eq!((r.b.nrows(), r.c.ncols()), (k, k));
+        assert!(r.bound <= tail);
+        // An unstable A has no Gramians: no realization (the caller goes dense).
+        let mut unstable = a.clone();
+        unstable[(0, 0)] += 100.0;
+        assert!(BalancedRealization
+            .rerealize(unstable.as_ref(), b.as_ref(), c.as_ref(), tail, Par::Seq)
+            .is_none());
+    }
+}
