@@ -29,7 +29,7 @@ import numpy as np
 from .interconnect import closed_loop_weighting, series
 from .reduction import Reduction
 from .systems import StateSpace, as_statespace
-from .weighted import frequency_weighted_bt
+from .weighted import _METHODS, _reduce
 from .weighted_error import weighted_error
 
 __all__ = ["compensator_reduction"]
@@ -39,8 +39,7 @@ _UNCERTAINTY = ("input", "output")
 
 def _loop_poles(plant: StateSpace, controller: StateSpace) -> np.ndarray:
     """Poles of the loop ``u = −K y``: eigenvalues of the closed-loop ``A`` (Table IV.2)."""
-    a = closed_loop_weighting(plant, controller).A
-    return np.linalg.eigvals(a) if a.size else np.zeros(0, dtype=complex)
+    return closed_loop_weighting(plant, controller).poles()
 
 
 def _transpose(s: StateSpace) -> StateSpace:
@@ -155,7 +154,7 @@ def compensator_reduction(plant, controller, order, *, uncertainty="input",
         raise ValueError(
             f"the loop of the plant with the full controller is ill posed: {exc}"
         ) from None
-    poles = np.linalg.eigvals(w.A) if w.A.size else np.zeros(0, dtype=complex)
+    poles = w.poles()
     if not _stable(poles, g.dt):
         worst = poles[np.argmax(poles.real if g.dt is None else np.abs(poles))]
         raise ValueError(
@@ -163,8 +162,11 @@ def compensator_reduction(plant, controller, order, *, uncertainty="input",
             f"(closed-loop pole {np.round(worst, 6)}); compensator reduction needs a "
             "stabilizing controller"
         )
-    weights = {"input_weight": w} if uncertainty == "input" else {"output_weight": w}
-    red = frequency_weighted_bt(k, order, method=method, **weights)
+    if method not in _METHODS:
+        raise ValueError(f"method must be 'enns', 'enhanced' or 'wsl', got {method!r}")
+    # W is validated above (dimensions from the loop, stability = the loop's).
+    wi, wo = (w, None) if uncertainty == "input" else (None, w)
+    red = _reduce(k, int(order), None, wi, wo, method, equilibrate=True)
     if uncertainty == "input":
         e_inf, peak = _input_error(g, k, red.sys, w)
     else:  # ‖W (K − K_r)‖ = ‖(Kᵀ − K_rᵀ) Wᵀ‖, Wᵀ the weighting of the transposed loop

@@ -166,6 +166,13 @@ def frequency_weighted_bt(sys, order=None, *, input_weight=None, output_weight=N
     order = check_order_or_tol(order, tol, s.n)
     if tol is not None and (not np.isfinite(tol) or tol < 0):
         raise ValueError(f"tol must be a nonnegative number, got {tol!r}")
+    return _reduce(s, order, tol, wi, wo, method, equilibrate)
+
+
+def _reduce(s, order, tol, wi, wo, method, equilibrate) -> Reduction:
+    """:func:`frequency_weighted_bt` of validated arguments (stable weights `wi`,
+    `wo` of matching dimensions or None): the stable path, or the split one when
+    the plant is unstable."""
     name = f"frequency_weighted_bt/{method}"
     try:
         return _stable(s, order, tol, wi, wo, method, name, equilibrate)

@@ -92,6 +92,24 @@ impl Balancer {
         Self::from_factors(a, b, c, d, discrete, z, rc, ro, par)
     }
 
+    /// [`Balancer::new`] from a given real Schur form `A = Z T Zᵀ`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_schur(
+        a: MatRef<'_, f64>,
+        b: MatRef<'_, f64>,
+        c: MatRef<'_, f64>,
+        d: MatRef<'_, f64>,
+        discrete: bool,
+        (t, z): (MatRef<'_, f64>, MatRef<'_, f64>),
+        par: Par,
+    ) -> Result<Self> {
+        let (n, _, _) = require_system(a, b, c, d)?;
+        crate::error::require_shape(t, n, n, "T")?;
+        crate::error::require_shape(z, n, n, "Z")?;
+        let (rc, ro) = gramian_factors_schur(t, z, b, c, discrete, par)?;
+        Self::from_factors(a, b, c, d, discrete, z.to_owned(), rc, ro, par)
+    }
+
     /// Balancing data from two given symmetric positive semidefinite "Gramians":
     /// `p` in the role of the controllability Gramian, `q` of the observability one
     /// (e.g. the filter and control Riccati solutions of LQG balancing). Their

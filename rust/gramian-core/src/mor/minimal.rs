@@ -32,11 +32,12 @@ impl Rerealize for BalancedRealization {
         a: MatRef<'_, f64>,
         b: MatRef<'_, f64>,
         c: MatRef<'_, f64>,
+        schur: (MatRef<'_, f64>, MatRef<'_, f64>),
         tail: f64,
         par: Par,
     ) -> Option<Rerealized> {
         let d = Mat::<f64>::zeros(c.nrows(), b.ncols());
-        let balancer = Balancer::new(a, b, c, d.as_ref(), false, par).ok()?;
+        let balancer = Balancer::from_schur(a, b, c, d.as_ref(), false, schur, par).ok()?;
         let order = truncation_order(balancer.hsv(), balancer.minimal_order(), tail)?;
         let bound = 2.0 * balancer.hsv()[order..].iter().sum::<f64>();
         let reduced = balancer.truncate(order, Projection::SquareRoot, par).ok()?;
@@ -90,6 +91,7 @@ pub fn system_norm(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::linalg::schur::real_schur;
     use rand::rngs::StdRng;
     use rand::{Rng, SeedableRng};
     use rand_distr::StandardNormal;
@@ -201,13 +203,18 @@ mod tests {
         }
     }
 
+    /// [`BalancedRealization`] of `(A, B, C)` with the Schur form computed here.
+    fn rerealized(a: &Mat<f64>, b: &Mat<f64>, c: &Mat<f64>, tail: f64) -> Option<Rerealized> {
+        let (t, z) = real_schur(a.as_ref(), Par::Seq).unwrap();
+        let schur = (t.as_ref(), z.as_ref());
+        BalancedRealization.rerealize(a.as_ref(), b.as_ref(), c.as_ref(), schur, tail, Par::Seq)
+    }
+
     #[test]
     fn balanced_realization_truncates_the_cancelling_states() {
         let ([a, b, c, _], _) = error_system(false, 4);
         let tail = 1e-14;
-        let r = BalancedRealization
-            .rerealize(a.as_ref(), b.as_ref(), c.as_ref(), tail, Par::Seq)
-            .unwrap();
+        let r = rerealized(&a, &b, &c, tail).unwrap();
         let k = r.a.nrows();
         assert!(k < a.nrows(), "{k} states kept of {}", a.nrows());
         assert_eq!((r.b.nrows(), r.c.ncols()), (k, k));
@@ -215,8 +222,6 @@ mod tests {
         // An unstable A has no Gramians: no realization (the caller goes dense).
         let mut unstable = a.clone();
         unstable[(0, 0)] += 100.0;
-        assert!(BalancedRealization
-            .rerealize(unstable.as_ref(), b.as_ref(), c.as_ref(), tail, Par::Seq)
-            .is_none());
+        assert!(rerealized(&unstable, &b, &c, tail).is_none());
     }
 }

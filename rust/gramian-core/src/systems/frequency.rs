@@ -16,6 +16,8 @@ use rayon::prelude::*;
 
 /// A system prepared for evaluating its transfer matrix at many points.
 pub struct TransferEvaluator {
+    /// The real Schur form `A = Z T Zᵀ` the complex one comes from.
+    real: (Mat<f64>, Mat<f64>),
     t: Mat<c64>,
     bz: Mat<c64>,
     cz: Mat<c64>,
@@ -65,11 +67,18 @@ impl TransferEvaluator {
             par,
         );
         Ok(Self {
+            real: (tr, zr),
             t,
             bz,
             cz,
             d: complexify(d),
         })
+    }
+
+    /// The real Schur form `(T, Z)` of `A` (`A = Z T Zᵀ`), for callers that need
+    /// it too (e.g. the Gramians of [`crate::systems::norms::Rerealize`]).
+    pub fn real_schur(&self) -> (MatRef<'_, f64>, MatRef<'_, f64>) {
+        (self.real.0.as_ref(), self.real.1.as_ref())
     }
 
     /// Number of outputs and inputs `(p, m)`.

@@ -125,12 +125,13 @@ pub const AXIS_TOL: f64 = 100.0 * f64::EPSILON;
 /// one, the iteration falls back to the eigenvalues of the `2n × 2n` H(γ).
 pub trait Rerealize {
     /// A realization of the stable `(A, B, C)` within `tail` in H∞, or `None`
-    /// when there is none.
+    /// when there is none; `schur = (T, Z)` is a real Schur form `A = Z T Zᵀ`.
     fn rerealize(
         &self,
         a: MatRef<'_, f64>,
         b: MatRef<'_, f64>,
         c: MatRef<'_, f64>,
+        schur: (MatRef<'_, f64>, MatRef<'_, f64>),
         tail: f64,
         par: Par,
     ) -> Option<Rerealized>;
@@ -459,7 +460,7 @@ fn level_set(
     // turn out to be.
     let cancelling = b.norm_l2() * c.norm_l2() > CANCELLATION_RATIO * gamma_lb * a.norm_l2();
     if let Some(r) = rerealize.filter(|_| cancelling) {
-        if let Some(result) = rerealized_norm(r, a, b, c, d, (gamma_lb, peak), &sigma, tol, par) {
+        if let Some(result) = rerealized_norm(r, a, b, c, d, g, (gamma_lb, peak), tol, par) {
             return result;
         }
     }
@@ -468,9 +469,8 @@ fn level_set(
         let (omegas, band) = match imaginary_eigenvalues(a, b, c, d, gamma, slowest, par)? {
             Crossings::Resolved(found) => found,
             Crossings::Unresolved(blocks) => {
-                let remedy = rerealize.and_then(|r| {
-                    rerealized_norm(r, a, b, c, d, (gamma_lb, peak), &sigma, tol, par)
-                });
+                let remedy = rerealize
+                    .and_then(|r| rerealized_norm(r, a, b, c, d, g, (gamma_lb, peak), tol, par));
                 match remedy {
                     Some(result) => return result,
                     None => dense_crossings(&blocks, par)?,
@@ -712,12 +712,13 @@ fn rerealized_norm(
     b: MatRef<'_, f64>,
     c: MatRef<'_, f64>,
     d: MatRef<'_, f64>,
+    g: &TransferEvaluator,
     (gamma_lb, peak): (f64, f64),
-    sigma: &impl Fn(f64) -> f64,
     tol: f64,
     par: Par,
 ) -> Option<Result<(f64, f64)>> {
-    let r = rerealize.rerealize(a, b, c, 0.25 * tol * gamma_lb, par)?;
+    let sigma = |w: f64| sigma_max(g.eval(c64::new(0.0, w)).as_ref());
+    let r = rerealize.rerealize(a, b, c, g.real_schur(), 0.25 * tol * gamma_lb, par)?;
     let (_, omega) = continuous_norm(
         r.a.as_ref(),
         r.b.as_ref(),
