@@ -16,6 +16,7 @@ import gramian
 import numpy as np
 import pytest
 import scipy.linalg as sl
+from gramian.examples import four_disk, four_disk_compensator
 
 ctrlsys = pytest.importorskip("ctrlsys")
 
@@ -224,38 +225,9 @@ def test_bad_input():
         gramian.compensator_reduction(g1, k1, 0)
 
 
-def four_disk():
-    """Four-disk plant (Table V.1) and the 9th-order compensator K_9 (Table V.2) of ch. V.
-
-    The printed denominator factor ``s² + 2ζω₂ s + z²`` of K_9 is read as
-    ``(s² + 2ζ z s + z²)/z²``, the inverse of the plant's lightly damped zero (the
-    text: the compensator "essentially inverts the plant"); reading it as
-    ``s² + 2ζω₂ s + z²`` gives the same stability pattern (checked when written).
-    """
-    from scipy import signal
-
-    def quad(w, c):  # (s² + c w s + w²)/w²
-        return np.array([1.0, c * w, w * w]) / w**2
-
-    def lin(a):
-        return np.array([1.0, a]) / a
-
-    ze, w1, z, w2, a, w3, b = 0.02, 0.765, 1.0, 1.41, 4.84, 1.85, 5.65
-    num = np.polymul(np.polymul(quad(z, 2 * ze), lin(a)), quad(b, -0.8))
-    den = np.polymul(np.polymul(np.polymul([4.0, 0, 0], quad(w1, 2 * ze)), quad(w2, 2 * ze)),
-                     quad(w3, 2 * ze))
-    al, b1, b2, b3, b4 = 0.0503, 2.74, 2.87, 2.99, 0.521
-    kn = 0.0216 * np.polymul(np.polymul(np.polymul(lin(al), quad(w1, 2 * ze)), quad(w2, 2 * ze)),
-                             quad(w3, 2 * ze))
-    kd = np.polymul(np.polymul(np.polymul(np.polymul(quad(z, 2 * ze), quad(b1, 1.9)),
-                                          quad(b2, 1.2)), quad(b3, 0.4)), lin(b4))
-    return (gramian.StateSpace(*signal.tf2ss(num, den)),
-            gramian.StateSpace(*signal.tf2ss(kn, kd)))
-
-
 def test_four_disk_thesis_chapter_v():
     """Thesis ch. V: order 6 weighted keeps the four-disk loop stable, BT never does."""
-    g, k = four_disk()
+    g, k = four_disk(), four_disk_compensator()
     assert (g.n, k.n) == (8, 9)
     assert stable(np.linalg.eigvals(loop_a(g, k)), None)
     for uncertainty in ("input", "output"):

@@ -12,6 +12,14 @@ import pytest
 import scipy.linalg as sla
 import scipy.signal as ss
 from gramian import FixedPointWarning, StateSpace, plant_reduction
+from gramian.examples import (
+    c5a_target,
+    c5a_wing,
+    enns_simple,
+    enns_simple_target,
+    enns_third_order,
+    enns_third_order_target,
+)
 
 
 def tf(num, den):
@@ -42,7 +50,7 @@ def dense_grid():
 
 # --- simple example (thesis ch. V, "Simple Low Order Examples") ---------------
 
-SIMPLE = (tf([2, 4], [1, 4, 3]), tf([0.5], [1, 0.5]))
+SIMPLE = (enns_simple(), enns_simple_target())
 
 
 def test_simple_example_matches_thesis():
@@ -90,7 +98,7 @@ def test_simple_example_is_a_fixed_point():
 
 # --- third-order example -------------------------------------------------------
 
-THIRD = (tf(np.polymul([1, 0.8], [1, 2]), np.polymul([1, 1.5], [1, 1.4, 1])), tf([1], [1, 1]))
+THIRD = (enns_third_order(), enns_third_order_target())
 
 
 def test_third_order_example_order_2():
@@ -126,29 +134,13 @@ def test_third_order_example_order_1():
 
 # --- C5A wing (Tables V.10–V.13) ----------------------------------------------
 
-C5A_F = np.array([
-    [-1.192e-01, 5.806e-01, 4.758e+00, -1.464e+00, 2.060e+00, 1.640e+00],
-    [-4.412e-01, -4.414e-02, -1.014e-01, 1.343e+00, -4.941e-01, -5.637e-01],
-    [-5.366e+00, 5.039e-01, -9.381e-01, -2.174e+00, 4.632e+00, 3.238e+00],
-    [7.003e-01, -8.856e-01, 1.491e-01, -1.232e+00, 4.452e+00, 5.533e+00],
-    [-9.315e-01, -3.954e-01, -1.598e-01, -4.563e-01, -6.579e+00, -2.592e+00],
-    [2.980e-02, -2.697e-01, 2.673e-02, -4.245e-01, -4.385e-01, -7.364e+00],
-])
-C5A_G = np.array([
-    [-2.577e+08, 2.985e+08], [1.865e+08, 2.345e+08], [-2.491e+07, -8.587e+07],
-    [-1.875e+07, -2.817e+07], [-1.139e+07, -1.851e+07], [-3.218e+06, -2.683e+06],
-])
-# Table V.11 as printed: H[0, 1] = -2.971e-01 has lost its sign (see test below).
-C5A_H_PRINTED = np.array([
-    [-4.682e-01, -2.971e-01, -1.356e+00, -1.538e+00, 3.010e+00, 2.784e+00],
-    [-1.386e-01, 2.364e-03, 1.932e-01, -3.131e-01, -2.024e+00, 2.642e+00],
-])
-C5A_H = C5A_H_PRINTED.copy()
-C5A_H[0, 1] = 2.971e-01
-
-
-def c5a():
-    return StateSpace(C5A_F, C5A_G, C5A_H)
+# Table V.11 (gramian.examples.c5a_wing): as printed H[0, 1] = -2.971e-01 has lost
+# its sign (see test below); c5a() is the corrected realization.
+C5A_F = c5a_wing().A
+C5A_H_PRINTED = c5a_wing(as_printed=True).C
+C5A_H = c5a_wing().C
+C5A_G = c5a_wing().B
+c5a = c5a_wing
 
 
 def pairs(z):
@@ -193,8 +185,7 @@ def test_c5a_table_v11_sign_of_h12():
                                atol=0.03)
 
 
-def ho(a):
-    return StateSpace(-a * np.eye(2), a * np.eye(2), np.eye(2))
+ho = c5a_target
 
 
 def test_c5a_order_4():
