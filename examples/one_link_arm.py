@@ -15,10 +15,9 @@ from __future__ import annotations
 
 import sys
 
+import gramian
 import numpy as np
 import scipy.signal as sig
-
-import gramian
 from gramian.examples import flexible_arm
 
 PAPER_NUM = [1.0, 1.6013e4, -7.6801e5]
@@ -28,11 +27,13 @@ T_END = 10.0  # s; the window of the step-response comparison
 
 
 def transfer_function(sys_):
+    """Numerator and denominator of a SISO system."""
     num, den = sig.ss2tf(sys_.A, sys_.B, sys_.C, sys_.D)
     return num[0], den
 
 
 def main(argv: list[str]) -> int:
+    """Reduce the arm, print the paper's model beside ours, write the step plot."""
     import argparse
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -40,11 +41,13 @@ def main(argv: list[str]) -> int:
                         help="where to write the step-response plot (default: %(default)s)")
     plot_file = parser.parse_args(argv[1:]).plot_file
     arm = flexible_arm()
-    print(f"full model: order {arm.n}, poles {np.array2string(np.sort_complex(arm.poles()), precision=2)}")
+    poles = np.array2string(np.sort_complex(arm.poles()), precision=2)
+    print(f"full model: order {arm.n}, poles {poles}")
 
     paper = gramian.shifted_bt(arm, 2, shift=PAPER_SHIFT)
     default = gramian.shifted_bt(arm, 2)
-    print(f"Hankel singular values of H(s + {PAPER_SHIFT}): {np.array2string(paper.hsv, precision=4)}")
+    hsv = np.array2string(paper.hsv, precision=4)
+    print(f"Hankel singular values of H(s + {PAPER_SHIFT}): {hsv}")
     print(f"Theorem 2 conditions: {paper.info['theorem2']}")
     num, den = transfer_function(paper.sys)
     print(f"reduced model, a = {PAPER_SHIFT}:")
@@ -62,7 +65,8 @@ def main(argv: list[str]) -> int:
     _, y_default = sig.step(default.sys.to_scipy(), T=t)
     _, y_printed = sig.step(sig.lti(PAPER_NUM, PAPER_DEN), T=t)
     scale = np.abs(y_full).max()
-    for label, y in [(f"a = {PAPER_SHIFT}", y_paper_shift), (f"a = {default.info['shift']:.4f}", y_default),
+    for label, y in [(f"a = {PAPER_SHIFT}", y_paper_shift),
+                     (f"a = {default.info['shift']:.4f}", y_default),
                      ("paper's printed model", y_printed)]:
         print(f"step response over [0, {T_END:g}] s, {label}: max |y − y_full| / max |y_full| = "
               f"{np.abs(y - y_full).max() / scale:.2e}")
@@ -76,8 +80,10 @@ def main(argv: list[str]) -> int:
     for ax, window in [(ax1, T_END), (ax2, 1.0)]:
         mask = t <= window
         ax.plot(t[mask], y_full[mask], "-", label="original model (order 10)")
-        ax.plot(t[mask], y_paper_shift[mask], "--", label=f"shifted BT, order 2 (a = {PAPER_SHIFT})")
-        ax.plot(t[mask], y_default[mask], ":", label=f"shifted BT, order 2 (a = {default.info['shift']:.3f})")
+        ax.plot(t[mask], y_paper_shift[mask], "--",
+                label=f"shifted BT, order 2 (a = {PAPER_SHIFT})")
+        ax.plot(t[mask], y_default[mask], ":",
+                label=f"shifted BT, order 2 (a = {default.info['shift']:.3f})")
         ax.set_xlabel("t [s]")
         ax.set_ylabel("step response")
         ax.grid(True)

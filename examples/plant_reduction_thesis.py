@@ -1,69 +1,122 @@
-"""Enns' plant order reduction examples (thesis ch. V), printing what the thesis prints.
+"""Enns' simple and third-order plant reduction examples (thesis ch. V, Table IV.7).
 
-``python examples/plant_reduction_thesis.py``
+``python examples/plant_reduction_thesis.py [--plot FILE.png]``
 
-- simple example: G = 2(s+2)/((s+1)(s+3)), H = 0.5/(s+0.5) → 1.78/(s+1.36), E∞ = 0.024;
+- simple example: G = 2(s+2)/((s+1)(s+3)), closed loop H = 0.5/(s+0.5):
+  G_r = 1.78/(s+1.36) after five iterations, E∞ = 0.024;
 - third-order example: G = (s+0.8)(s+2)/((s+1.5)(s²+1.4s+1)), H = 1/(s+1):
-  orders 2 and 1 (E∞ = 0.0085, 0.249; thesis' printed order-2 gain 0.822 is a misprint);
-- C5A wing (Table V.11, with the lost sign of H[0, 1] restored): order 4 with
-  H_o = I/(s+1) (Table V.12 poles) and order 2 with H_o = 0.1 I/(s+0.1) (a 3-cycle).
+  G_2 = 0.822(s+1.14)/(s²+1.34s+1.07), E∞ = 0.0085 after 3 iterations and
+  G_1 = 1.16/(s+0.819), E∞ = 0.249 after 5. The printed gain 0.822 of G_2 is a
+  misprint: with it (G(0) − G_2(0))G_2(0)⁻¹H(0) = 0.22 > E∞; the gain that fits
+  the printed E∞ and poles is ≈ 1.01, which is what we find.
+
+E∞ = ‖(G − G_r) G_r⁻¹ H‖∞ is the error the thesis' robustness theorem bounds
+(E∞ < 1: K = G_r⁻¹ H/(1 − H) stabilizes the true plant G). The plot shows
+|G| and |G_r| and the error function |(G − G_r) G_r⁻¹ H|(ω) whose peak is E∞.
+The C5A wing example is ``c5a_wing.py``.
 """
+
+from __future__ import annotations
 
 import gramian
 import numpy as np
 import scipy.signal as ss
-from gramian import StateSpace
+from _script import finish, parse_args, pyplot, row, section
+from gramian.examples import (
+    enns_simple,
+    enns_simple_target,
+    enns_third_order,
+    enns_third_order_target,
+)
+
+# key, title, plant, target, order, thesis values
+CASES = [
+    ("simple", "G = 2(s+2)/((s+1)(s+3)), H = 0.5/(s+0.5), order 1",
+     enns_simple, enns_simple_target, 1,
+     {"iterations": 5, "E_inf": 0.024, "G_r": "1.78/(s + 1.36)", "gain": 1.78, "pole": -1.36}),
+    ("third-2", "G = (s+0.8)(s+2)/((s+1.5)(s²+1.4s+1)), H = 1/(s+1), order 2",
+     enns_third_order, enns_third_order_target, 2,
+     {"iterations": 3, "E_inf": 0.0085, "G_r": "0.822(s + 1.14)/(s² + 1.34 s + 1.07)",
+      "gain": "0.822 (misprint; ≈ 1.01 fits E∞)", "zero": -1.14, "den": "s² + 1.34 s + 1.07"}),
+    ("third-1", "the same plant and H, order 1",
+     enns_third_order, enns_third_order_target, 1,
+     {"iterations": 5, "E_inf": 0.249, "G_r": "1.16/(s + 0.819)", "gain": 1.16, "pole": -0.819}),
+]
 
 
-def tf(num, den):
-    """SISO StateSpace of num/den."""
-    return StateSpace(*ss.tf2ss(num, den))
+def transfer_function(sys_) -> tuple[np.ndarray, np.ndarray]:
+    """Numerator (leading zeros trimmed) and denominator of a SISO system."""
+    num, den = ss.ss2tf(sys_.A, sys_.B, sys_.C, sys_.D)
+    num = np.trim_zeros(np.where(np.abs(num[0]) < 1e-12 * np.abs(num[0]).max(), 0, num[0]), "f")
+    return num, den
 
 
-def show(name, red):
-    """Print the reduced transfer function(s) or poles and the fixed-point info."""
-    info = red.info
-    print(f"{name}: {info['iterations']} iterations, converged={info['converged']}, "
-          f"limit_cycle={info['limit_cycle']}, E_inf={info['E_inf']:.4g}")
-    if red.sys.m == 1:
-        num, den = ss.ss2tf(red.sys.A, red.sys.B, red.sys.C, red.sys.D)
-        print("   G_r = ", np.round(np.trim_zeros(num[0], "f"), 4), "/", np.round(den, 4))
-    else:
-        for p in red.sys.poles():
-            if p.imag > 0:
-                print(f"   pole pair omega = {abs(p):.3f}, zeta = {-p.real / abs(p):.4f}")
+def poly_str(c) -> str:
+    """'s² + 1.339 s + 1.072' style text of a monic polynomial."""
+    powers = {2: "s²", 1: "s", 0: ""}
+    terms = []
+    for k, x in enumerate(c):
+        p = len(c) - 1 - k
+        coef = "" if (abs(x - 1) < 1e-12 and p > 0) else f"{x:.4g}"
+        terms.append(f"{coef} {powers.get(p, f's^{p}')}".strip())
+    return " + ".join(terms).replace("+ -", "- ")
 
 
-def main():
-    """Run the four cases."""
-    show("simple, r = 1", gramian.plant_reduction(tf([2, 4], [1, 4, 3]), tf([0.5], [1, 0.5]), 1))
-    g3 = tf(np.polymul([1, 0.8], [1, 2]), np.polymul([1, 1.5], [1, 1.4, 1]))
-    for r in (2, 1):
-        show(f"third order, r = {r}", gramian.plant_reduction(g3, tf([1], [1, 1]), r))
-    f = np.array([
-        [-1.192e-01, 5.806e-01, 4.758e+00, -1.464e+00, 2.060e+00, 1.640e+00],
-        [-4.412e-01, -4.414e-02, -1.014e-01, 1.343e+00, -4.941e-01, -5.637e-01],
-        [-5.366e+00, 5.039e-01, -9.381e-01, -2.174e+00, 4.632e+00, 3.238e+00],
-        [7.003e-01, -8.856e-01, 1.491e-01, -1.232e+00, 4.452e+00, 5.533e+00],
-        [-9.315e-01, -3.954e-01, -1.598e-01, -4.563e-01, -6.579e+00, -2.592e+00],
-        [2.980e-02, -2.697e-01, 2.673e-02, -4.245e-01, -4.385e-01, -7.364e+00],
-    ])
-    g = np.array([
-        [-2.577e+08, 2.985e+08], [1.865e+08, 2.345e+08], [-2.491e+07, -8.587e+07],
-        [-1.875e+07, -2.817e+07], [-1.139e+07, -1.851e+07], [-3.218e+06, -2.683e+06],
-    ])
-    h = np.array([
-        [-4.682e-01, 2.971e-01, -1.356e+00, -1.538e+00, 3.010e+00, 2.784e+00],
-        [-1.386e-01, 2.364e-03, 1.932e-01, -3.131e-01, -2.024e+00, 2.642e+00],
-    ])
-    c5a = StateSpace(f, g, h)
-    for r, a in ((4, 1.0), (2, 0.1)):
-        target = StateSpace(-a * np.eye(2), a * np.eye(2), np.eye(2))
-        red = gramian.plant_reduction(c5a, target, r)
-        show(f"C5A, r = {r}, H_o = {a:g} I/(s + {a:g})", red)
-        if red.info["limit_cycle"]:
-            print("   E_inf of the cycle members:", np.round(red.info["cycle_E_inf"], 4))
+def error_curve(g, gr, h, w) -> np.ndarray:
+    """|(G − G_r) G_r⁻¹ H|(jω) for SISO systems."""
+    gg, grr, hh = (s.freqresp(w)[:, 0, 0] for s in (g, gr, h))
+    return np.abs((gg - grr) / grr * hh)
+
+
+def main(argv=None) -> int:
+    """Run the three reductions, print them beside the thesis, optionally plot."""
+    args = parse_args(__doc__, argv)
+    results = []
+    for key, title, plant, target, order, thesis in CASES:
+        g, h = plant(), target()
+        red = gramian.plant_reduction(g, h, order)
+        info = red.info
+        num, den = transfer_function(red.sys)
+        section(key, title)
+        row("iterations", info["iterations"], thesis["iterations"])
+        row("converged", info["converged"], "yes")
+        if len(num) == 1:
+            g_r = f"{num[0]:.4g}/(s + {den[1]:.4g})"
+        else:
+            g_r = f"{num[0]:.4g}(s + {num[1] / num[0]:.4g})/({poly_str(den)})"
+        row("G_r", g_r, thesis["G_r"])
+        row("gain", num[0], thesis["gain"])
+        if order == 1:
+            row("pole", -den[1], thesis["pole"])
+        else:
+            row("zero", -num[1] / num[0], thesis["zero"])
+            row("denominator", poly_str(den), thesis["den"])
+        row("E_inf", info["E_inf"], thesis["E_inf"])
+        row("E_inf < 1 (K_r stabilizes G)", info["E_inf"] < 1, "yes")
+        results.append((key, title, g, h, red))
+
+    if args.plot is not None:
+        plt = pyplot(args.plot)
+        w = np.logspace(-2, 2, 800)
+        fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+        for key, _, g, h, red in results:
+            if key != "third-1":
+                name = "simple" if key == "simple" else "third order"
+                ax1.loglog(w, np.abs(g.freqresp(w)[:, 0, 0]), label=f"G ({name})")
+            ax1.loglog(w, np.abs(red.sys.freqresp(w)[:, 0, 0]), "--", label=f"G_r ({key})")
+            ax2.loglog(w, error_curve(g, red.sys, h, w),
+                       label=f"{key}: E∞ = {red.info['E_inf']:.3g}")
+        ax1.set_title("plant and reduced model")
+        ax1.set_ylabel("|G(jω)|")
+        ax2.set_title("error |(G − G_r) G_r⁻¹ H| (its peak is E∞)")
+        for ax in (ax1, ax2):
+            ax.set_xlabel("ω [rad/s]")
+            ax.grid(True, which="both", alpha=0.3)
+            ax.legend(fontsize=8)
+        fig.tight_layout()
+        finish(fig, args.plot)
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())
