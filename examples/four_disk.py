@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import gramian
 import numpy as np
-import scipy.signal as ss
 from _script import finish, fmt, parse_args, pyplot, row, section
 from gramian.examples import four_disk, four_disk_compensator
 from gramian.interconnect import feedback
@@ -74,8 +73,7 @@ def main(argv=None) -> int:
     row("closed loop stable", k6.info["closed_loop_stable"], "yes")
     p = least_damped(k6.info["closed_loop_poles"])
     row("least damped loop pole", f"{p.real:.4g} ± {p.imag:.4g}j", "-0.01469 ± 0.7646j")
-    num, den = ss.ss2tf(k6.sys.A, k6.sys.B, k6.sys.C, k6.sys.D)
-    row("DC gain K_6(0)", num[0][-1] / den[-1], 0.0232)
+    row("DC gain K_6(0)", k6.sys(0.0)[0, 0].real, 0.0232)
     h2_k9 = gramian.h2_norm(k)
     row("E_2 = ‖K_9 − K_6‖₂/‖K_9‖₂", gramian.h2_norm(error_system(k, k6.sys)) / h2_k9, 0.956)
 
@@ -107,8 +105,8 @@ def main(argv=None) -> int:
         ax2.set_xlabel("compensator order r")
         ax2.legend(fontsize=8)
         for ax in (ax1, ax2):
-            ax.grid(True, which="both", alpha=0.3)
-        fig.tight_layout()
+            ax.grid(True, which="major", alpha=0.3)
+        fig.subplots_adjust(left=0.06, right=0.98, bottom=0.13, top=0.9, wspace=0.25)
         finish(fig, args.plot)
     return 0
 

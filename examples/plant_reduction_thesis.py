@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import gramian
 import numpy as np
-import scipy.signal as ss
 from _script import finish, parse_args, pyplot, row, section
 from gramian.examples import (
     enns_simple,
@@ -45,9 +44,15 @@ CASES = [
 
 
 def transfer_function(sys_) -> tuple[np.ndarray, np.ndarray]:
-    """Numerator (leading zeros trimmed) and denominator of a SISO system."""
-    num, den = ss.ss2tf(sys_.A, sys_.B, sys_.C, sys_.D)
-    num = np.trim_zeros(np.where(np.abs(num[0]) < 1e-12 * np.abs(num[0]).max(), 0, num[0]), "f")
+    """Numerator (leading zeros trimmed) and monic denominator of a SISO system.
+
+    det(sI − A + BC) = det(sI − A)·(1 + C(sI − A)⁻¹B), so the numerator of
+    D + C(sI − A)⁻¹B is D·det(sI − A) + det(sI − A + BC) − det(sI − A).
+    """
+    a, b, c, d = sys_.A, sys_.B, sys_.C, sys_.D[0, 0]
+    den = np.poly(a)
+    num = d * den + np.poly(a - b @ c) - den
+    num = np.trim_zeros(np.where(np.abs(num) < 1e-12 * np.abs(num).max(), 0, num), "f")
     return num, den
 
 
@@ -111,9 +116,9 @@ def main(argv=None) -> int:
         ax2.set_title("error |(G − G_r) G_r⁻¹ H| (its peak is E∞)")
         for ax in (ax1, ax2):
             ax.set_xlabel("ω [rad/s]")
-            ax.grid(True, which="both", alpha=0.3)
+            ax.grid(True, which="major", alpha=0.3)
             ax.legend(fontsize=8)
-        fig.tight_layout()
+        fig.subplots_adjust(left=0.06, right=0.98, bottom=0.13, top=0.9, wspace=0.25)
         finish(fig, args.plot)
     return 0
 

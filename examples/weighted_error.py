@@ -117,8 +117,8 @@ def main(argv=None) -> int:
             ax.set_ylim(lo, 2 * top)
         for ax in axes:
             ax.set_xlabel("ω [rad/s]")
-            ax.grid(True, which="both", alpha=0.3)
-        fig.tight_layout()
+            ax.grid(True, which="major", alpha=0.3)
+        fig.subplots_adjust(left=0.06, right=0.98, bottom=0.13, top=0.9, wspace=0.25)
         finish(fig, args.plot)
     return 0
 

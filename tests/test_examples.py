@@ -116,3 +116,28 @@ def test_c5a_wing_table_v11():
     np.testing.assert_allclose(real, [-7.5, -6.0], atol=0.05)  # actuators
     examples.c5a_wing().C[0, 1] = 0.0  # a fresh copy each call
     assert examples.c5a_wing().C[0, 1] == 0.2971
+
+
+@pytest.mark.parametrize("num, den", [
+    ([2, 4], [1, 4, 3]),
+    ([0.5], [1, 0.5]),
+    ([1, 0], [1, 4, 4]),
+    ([1, 2, 3], [2, 1, 1]),
+    ([1275.0, 8.695e5, 5.151e5, 1.359e8, 2.435e7, 1.091e6],
+     [1.0, 715.7, 2.355e4, 2.789e5, 3.802e6, 6.519e5, 2.872e4]),
+])
+def test_from_transfer_function_is_tf2ss(num, den):
+    """The numpy canonical form has exactly scipy.signal.tf2ss's matrices."""
+    import scipy.signal as ss
+
+    g = examples.from_transfer_function(num, den)
+    for ours, ref in zip((g.A, g.B, g.C, g.D), ss.tf2ss(num, den)):
+        assert ours.shape == ref.shape and np.array_equal(ours, ref)
+
+
+def test_from_transfer_function_rejects_improper():
+    """An improper transfer function and a zero denominator are ValueErrors."""
+    with pytest.raises(ValueError, match="improper"):
+        examples.from_transfer_function([1, 0, 0], [1, 1])
+    with pytest.raises(ValueError, match="den"):
+        examples.from_transfer_function([1], [0, 0])

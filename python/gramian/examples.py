@@ -37,11 +37,39 @@ __all__ = [
 
 
 def from_transfer_function(num, den) -> StateSpace:
-    """Return a SISO system from polynomial coefficients (highest power first)."""
-    import scipy.signal as sig
+    """Return a SISO system from polynomial coefficients (highest power first).
 
-    a, b, c, d = sig.tf2ss(num, den)
-    return StateSpace(a, b, c, d)
+    The controllable canonical form of ``scipy.signal.tf2ss`` (the same matrices
+    when deg den ≥ 1), built with numpy so that the examples do not import
+    ``scipy.signal``: with num and den normalized by den[0] and num padded to the
+    length of den,
+    ``A = [[-den[1:]], [I, 0]]``, ``B = e₁``, ``C = num[1:] − num[0]·den[1:]``,
+    ``D = num[0]``.
+
+    Raises
+    ------
+    ValueError
+        If the transfer function is improper (deg num > deg den) or den is zero.
+    """
+    num = np.atleast_1d(np.asarray(num, dtype=float))
+    den = np.trim_zeros(np.atleast_1d(np.asarray(den, dtype=float)), "f")
+    if den.size == 0:
+        raise ValueError("den must have a nonzero coefficient")
+    num = np.trim_zeros(num, "f") if np.any(num) else np.zeros(1)
+    n = den.size - 1
+    if num.size > n + 1:
+        raise ValueError(f"improper transfer function: deg num = {num.size - 1} > deg den = {n}")
+    num, den = num / den[0], den / den[0]
+    num = np.concatenate([np.zeros(n + 1 - num.size), num])
+    a = np.zeros((n, n))
+    if n:
+        a[0] = -den[1:]
+        a[1:, :-1] = np.eye(n - 1)
+    b = np.zeros((n, 1))
+    if n:
+        b[0, 0] = 1.0
+    c = (num[1:] - num[0] * den[1:]).reshape(1, n)
+    return StateSpace(a, b, c, [[num[0]]])
 
 
 def enns_simple() -> StateSpace:
