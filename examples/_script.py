@@ -32,7 +32,7 @@ def parse_args(doc: str, argv=None) -> argparse.Namespace:
             import matplotlib  # noqa: F401
         except ImportError:
             parser.exit(2, f"{parser.prog}: error: --plot needs matplotlib "
-                           "(pip install matplotlib, or gramian[plot])\n")
+                           "(pip install matplotlib)\n")
     return args
 
 
