@@ -24,12 +24,13 @@
 //! | [`project`] | Enns Table IV.7 rows "eigenvalue decomposition", "reduced order model" |
 //! | [`weighted_gramian`] | Enns Table III.1 (weighted Gramian), Table IV.7 "solve for grammian"; `AB09ID` step (weighted Gramians, Enns' choice) |
 //!
-//! The lead may route [`weighted_gramian`] through the structured kernel of
-//! `mor/weighted.rs` (Sylvester solve for the coupling block) after the merge.
+//! [`weighted_gramian`] is the structured kernel of frequency-weighted balanced
+//! truncation, [`crate::mor::weighted::weighted_gramian`] (Sylvester solve for
+//! the coupling block, one Schur form of `F`): this module only says which side.
 
 use crate::error::{require_shape, require_square, GramianError, Result};
-use crate::linalg::lyapunov::solve_continuous_lyapunov_real;
-use crate::systems::interconnect::{series, System};
+use crate::mor::weighted::{self, WeightSide};
+use crate::systems::interconnect::System;
 use faer::{Mat, MatRef, Par};
 
 /// Which Gramian the fixed point iterates on.
@@ -50,17 +51,21 @@ fn require_finite(x: MatRef<'_, f64>, name: &str) -> Result<()> {
     Ok(())
 }
 
-/// The frequency-weighted Gramian of the stable part `(F, G, H)` of the plant:
+/// The frequency-weighted Gramian `f(U)` of the stable part `(F, G, H)` of the
+/// plant (continuous time):
 ///
 /// - `Output`: with the input weighting `w = W_i₋` (`m × k`, stable), the block
 ///   on the plant's states of `X`, `A X + X Aᵀ + B Bᵀ = 0`, for the cascade
-///   `u → W_i₋ → G_s` (`A = [A_w 0; G C_w F]`, `B = [B_w; G D_w]`);
+///   `u → W_i₋ → G_s` (`A = [F G C_w; 0 A_w]`, `B = [G D_w; B_w]`);
 /// - `Input`: with the output weighting `w = W_o₋` (`k × p`), the block of the
-///   observability Gramian `Aᵀ Y + Y A + Cᵀ C = 0` of `G_s → W_o₋`, computed as
-///   the `Output` Gramian of the transposed data `(Fᵀ, Hᵀ, W_o₋ᵀ)`.
+///   observability Gramian `Aᵀ Y + Y A + Cᵀ C = 0` of `G_s → W_o₋`
+///   (`A = [F 0; B_w H A_w]`, `C = [D_w H  C_w]`).
 ///
-/// Errors: `InvalidInput` for shapes or non-finite entries; `Singular` when the
-/// cascade has eigenvalues `λ + μ ≈ 0` (a weighting or `F` not stable).
+/// Both are [`weighted::weighted_gramian`] (`WeightSide::Input` with `G`,
+/// resp. `WeightSide::Output` with `H`).
+///
+/// Errors: `InvalidInput` for shapes or non-finite entries; `NotStable` when
+/// `F` or the weighting is not stable.
 pub fn weighted_gramian(
     f: MatRef<'_, f64>,
     g: MatRef<'_, f64>,
@@ -72,52 +77,10 @@ pub fn weighted_gramian(
     let n = require_square(f, "F")?;
     require_shape(g, n, g.ncols(), "G")?;
     require_shape(h, h.nrows(), n, "H")?;
-    for (x, name) in [(f, "F"), (g, "G"), (h, "H")] {
-        require_finite(x, name)?;
+    match side {
+        Uncertainty::Output => weighted::weighted_gramian(f, g, w, WeightSide::Input, false, par),
+        Uncertainty::Input => weighted::weighted_gramian(f, h, w, WeightSide::Output, false, par),
     }
-    let (f, g, w) = match side {
-        Uncertainty::Output => (f, g, w),
-        Uncertainty::Input => (
-            f.transpose(),
-            h.transpose(),
-            System {
-                a: w.a.transpose(),
-                b: w.c.transpose(),
-                c: w.b.transpose(),
-                d: w.d.transpose(),
-            },
-        ),
-    };
-    let m = g.ncols();
-    if w.p() != m {
-        return Err(GramianError::InvalidInput(format!(
-            "the weighting has {} outputs, the plant has {m} {}",
-            w.p(),
-            match side {
-                Uncertainty::Output => "inputs",
-                Uncertainty::Input => "outputs (weighting inputs)",
-            }
-        )));
-    }
-    // Only (F, G) enter the controllability Gramian; C = 0 keeps shapes valid.
-    let zc = Mat::<f64>::zeros(0, n);
-    let zd = Mat::<f64>::zeros(0, m);
-    let plant = System::new(f, g, zc.as_ref(), zd.as_ref(), "G_s")?;
-    let (a, b, _, _) = series(w, plant)?;
-    let q = -(&b * b.transpose());
-    let x = solve_continuous_lyapunov_real(a.as_ref(), q.as_ref(), par)?.x;
-    let k = w.n();
-    // States of series(W, G_s) are [x_W; x_G]: the plant's block is trailing.
-    let mut u = x.as_ref().submatrix(k, k, n, n).to_owned();
-    // Symmetrize (the solver's X is symmetric up to rounding).
-    for j in 0..n {
-        for i in 0..j {
-            let s = 0.5 * (u[(i, j)] + u[(j, i)]);
-            u[(i, j)] = s;
-            u[(j, i)] = s;
-        }
-    }
-    Ok(u)
 }
 
 /// Reduced stable part and the spectrum of `U` (see [`project`]).
@@ -214,6 +177,8 @@ pub fn project(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::linalg::lyapunov::solve_continuous_lyapunov_real;
+    use crate::systems::interconnect::series;
 
     /// `G_s = 1/(s + 1/2)` (output normal: F = −1/2, H = 1), `W = 1/(s+2)`: the
     /// cascade `x_w' = −2 x_w + u`, `x' = −x/2 + x_w`, its Lyapunov equation solved by hand.
@@ -250,6 +215,79 @@ mod tests {
         )
         .unwrap();
         assert!((y[(0, 0)] - 0.2).abs() < 1e-14);
+    }
+
+    /// The old dense path as reference: the plant block of the Lyapunov solution
+    /// of the whole cascade `series(W, G_s)` (states `[x_W; x_G]`), `Output`;
+    /// `Input` via the cascade `series(G_s, W)` (states `[x_G; x_W]`) and its
+    /// observability equation.
+    fn dense(
+        f: &Mat<f64>,
+        g: &Mat<f64>,
+        h: &Mat<f64>,
+        w: System<'_>,
+        side: Uncertainty,
+    ) -> Mat<f64> {
+        let n = f.nrows();
+        let zd = Mat::<f64>::zeros(h.nrows(), g.ncols());
+        let plant = System::new(f.as_ref(), g.as_ref(), h.as_ref(), zd.as_ref(), "G_s").unwrap();
+        let (x, at) = match side {
+            Uncertainty::Output => {
+                let (a, b, _, _) = series(w, plant).unwrap();
+                let q = -(&b * b.transpose());
+                (
+                    solve_continuous_lyapunov_real(a.as_ref(), q.as_ref(), Par::Seq),
+                    w.n(),
+                )
+            }
+            Uncertainty::Input => {
+                let (a, _, c, _) = series(plant, w).unwrap();
+                let q = -(c.transpose() * &c);
+                let at = a.transpose().to_owned();
+                (
+                    solve_continuous_lyapunov_real(at.as_ref(), q.as_ref(), Par::Seq),
+                    0,
+                )
+            }
+        };
+        x.unwrap().x.as_ref().submatrix(at, at, n, n).to_owned()
+    }
+
+    #[test]
+    fn weighted_gramian_matches_dense_cascade() {
+        // A stable 5-state plant with 2 inputs and 3 outputs, weights with a pair of
+        // complex poles and a feedthrough.
+        let f = Mat::from_fn(5, 5, |i, j| {
+            if i == j {
+                -1.0 - i as f64
+            } else {
+                0.3 * ((3 * i + 7 * j) % 5) as f64 - 0.6
+            }
+        });
+        let g = Mat::from_fn(5, 2, |i, j| ((i + 2 * j) % 3) as f64 - 0.5);
+        let h = Mat::from_fn(3, 5, |i, j| ((2 * i + j) % 4) as f64 - 1.2);
+        let aw = Mat::from_fn(3, 3, |i, j| match (i, j) {
+            (0, 0) | (1, 1) => -0.5,
+            (0, 1) => 2.0,
+            (1, 0) => -2.0,
+            (2, 2) => -3.0,
+            _ => 0.1,
+        });
+        for side in [Uncertainty::Output, Uncertainty::Input] {
+            let (k_in, k_out) = match side {
+                Uncertainty::Output => (4, 2),
+                Uncertainty::Input => (3, 2),
+            };
+            let bw = Mat::from_fn(3, k_in, |i, j| 0.5 * ((i + j) % 3) as f64 - 0.4);
+            let cw = Mat::from_fn(k_out, 3, |i, j| ((i * j + 1) % 3) as f64 - 0.7);
+            let dw = Mat::from_fn(k_out, k_in, |i, j| 0.2 * (i as f64 - j as f64));
+            let w = System::new(aw.as_ref(), bw.as_ref(), cw.as_ref(), dw.as_ref(), "W").unwrap();
+            let got =
+                weighted_gramian(f.as_ref(), g.as_ref(), h.as_ref(), w, side, Par::Seq).unwrap();
+            let reference = dense(&f, &g, &h, w, side);
+            let err = (&got - &reference).norm_l2() / reference.norm_l2();
+            assert!(err < 1e-12, "{side:?}: relative error {err:e}");
+        }
     }
 
     #[test]

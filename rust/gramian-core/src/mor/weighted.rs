@@ -61,23 +61,31 @@
 //! | [`Variant::Wsl`] | Wang, Sreeram & Liu, IEEE TAC 44 (1999) |
 //! | [`weighted_balancer`] + [`Balancer::truncate`] | `AB09ID` (`JOB = 'B'`) |
 
-use crate::error::{require_system, GramianError, Result};
-use crate::linalg::hammarling::gramian_factors_schur;
-use crate::linalg::lyapunov::{solve_continuous_lyapunov_real, solve_discrete_lyapunov_real};
+use crate::error::{require_shape, require_square, require_system, GramianError, Result};
+use crate::linalg::hammarling::{gramian_factors_schur, lyapunov_factor_schur};
+use crate::linalg::lyapunov::{
+    solve_triangular_discrete_lyapunov_real, solve_triangular_lyapunov_real,
+};
 use crate::linalg::schur::blocks::eigenvalues;
 use crate::linalg::schur::real_schur;
 use crate::linalg::sylvester::{solve_triangular_stein_real, solve_triangular_sylvester_real};
 use crate::mor::balance::Balancer;
+use crate::systems::interconnect::System;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};
 
-/// A frequency weight `(A, B, C, D)` (stable, proper).
-#[derive(Debug, Clone, Copy)]
-pub struct Weight<'a> {
-    pub a: MatRef<'a, f64>,
-    pub b: MatRef<'a, f64>,
-    pub c: MatRef<'a, f64>,
-    pub d: MatRef<'a, f64>,
+/// A frequency weight `(A, B, C, D)` (stable, proper): a [`System`] whose
+/// fields may be filled directly (the checks are [`weighted_balancer`]'s and
+/// [`weighted_gramian`]'s).
+pub type Weight<'a> = System<'a>;
+
+/// The side of the plant a weight sits on (see [`weighted_gramian`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WeightSide {
+    /// `G W_i`: the weight feeds the plant's inputs (controllability Gramian).
+    Input,
+    /// `W_o G`: the weight is fed by the plant's outputs (observability Gramian).
+    Output,
 }
 
 /// The choice of weighted Gramians (see the module documentation).
@@ -149,13 +157,18 @@ fn coupling(
 ) -> Result<(Mat<f64>, Mat<f64>)> {
     let (tw, zw) = real_schur(w.a, par)?;
     require_stable(tw.as_ref(), discrete, "the weight")?;
-    let p22 = if discrete {
-        let bwbwt = mul(w.b, w.b.transpose(), 1.0, par);
-        solve_discrete_lyapunov_real(w.a, bwbwt.as_ref(), par)?.x
+    // P22 = Z_w Y22 Z_wᵀ: T_w Y22 + Y22 T_wᵀ = −B̂_w B̂_wᵀ (continuous) or
+    // Y22 − T_w Y22 T_wᵀ = B̂_w B̂_wᵀ (discrete), B̂_w = Z_wᵀ B_w.
+    let bwh = mul(zw.transpose(), w.b, 1.0, par);
+    let sign = if discrete { 1.0 } else { -1.0 };
+    let mut y22 = mul(bwh.as_ref(), bwh.transpose(), sign, par);
+    if discrete {
+        solve_triangular_discrete_lyapunov_real(tw.as_ref(), y22.as_mut(), par)?;
     } else {
-        let neg = mul(w.b, w.b.transpose(), -1.0, par);
-        solve_continuous_lyapunov_real(w.a, neg.as_ref(), par)?.x
-    };
+        solve_triangular_lyapunov_real(tw.as_ref(), y22.as_mut(), par)?;
+    }
+    let zy = mul(zw.as_ref(), y22.as_ref(), 1.0, par);
+    let p22 = mul(zy.as_ref(), zw.transpose(), 1.0, par);
     // R = B (C_w P22 [A_wᵀ] + D_w B_wᵀ); with Y = P12 Z_w the equation is
     // T Y + Y T_wᵀ = −R Z_w (continuous) or Y − T Y T_wᵀ = R Z_w (discrete).
     let cp = mul(w.c, p22.as_ref(), 1.0, par);
@@ -166,7 +179,6 @@ fn coupling(
     };
     matmul(inner.as_mut(), Accum::Add, w.d, w.b.transpose(), 1.0, par);
     let r = mul(bh, inner.as_ref(), 1.0, par);
-    let sign = if discrete { 1.0 } else { -1.0 };
     let mut y = mul(r.as_ref(), zw.as_ref(), sign, par);
     if discrete {
         solve_triangular_stein_real(t, tw.as_ref(), y.as_mut(), par)?;
@@ -378,7 +390,7 @@ struct Side {
     ratio: f64,
 }
 
-fn side(
+fn side_factors(
     t: MatRef<'_, f64>,
     bh: MatRef<'_, f64>,
     weight: Option<Weight<'_>>,
@@ -459,6 +471,115 @@ fn check_weight(
     Ok(())
 }
 
+/// `InvalidInput` unless the plant's matrices and the weights are finite.
+fn require_finite(plant: &[(MatRef<'_, f64>, &str)], weights: &[Weight<'_>]) -> Result<()> {
+    for (m, name) in plant {
+        if !m.is_all_finite() {
+            return Err(GramianError::InvalidInput(format!(
+                "{name} must not contain NaN or Inf"
+            )));
+        }
+    }
+    for w in weights {
+        if ![w.a, w.b, w.c, w.d].iter().all(|m| m.is_all_finite()) {
+            return Err(GramianError::InvalidInput(
+                "the weights must not contain NaN or Inf".into(),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The dual weight `(Aᵀ, Cᵀ, Bᵀ, Dᵀ)` (the transfer function transposed): an
+/// output weight of `(A, B, C)` is an input weight of `(Aᵀ, Cᵀ, Bᵀ)`.
+fn dual(w: Weight<'_>) -> Weight<'_> {
+    Weight {
+        a: w.a.transpose(),
+        b: w.c.transpose(),
+        c: w.b.transpose(),
+        d: w.d.transpose(),
+    }
+}
+
+/// Enns' frequency-weighted Gramian of the stable plant `A` (n × n) on the
+/// plant's states (paper 002 Table III.1), as a symmetric PSD n × n matrix:
+///
+/// * [`WeightSide::Input`], `bc = B` (n × m), `weight = W_i` with m outputs:
+///   `P11`, the leading block of the controllability Gramian `P̄` of the
+///   cascade `G W_i` (`u → W_i → G`), `Ā = [A B C_w; 0 A_w]`, `B̄ = [B D_w; B_w]`,
+///   `Ā P̄ + P̄ Āᵀ + B̄ B̄ᵀ = 0` (continuous) or `P̄ = Ā P̄ Āᵀ + B̄ B̄ᵀ` (discrete);
+/// * [`WeightSide::Output`], `bc = C` (p × n), `weight = W_o` with p inputs:
+///   `Q11`, the leading block of the observability Gramian `Q̄` of `W_o G`
+///   (`G → W_o`), `Ā = [A 0; B_v C A_v]`, `C̄ = [D_v C  C_v]`,
+///   `Āᵀ Q̄ + Q̄ Ā + C̄ᵀ C̄ = 0` (continuous) or `Q̄ = Āᵀ Q̄ Ā + C̄ᵀ C̄` (discrete);
+///   computed as the `Input` Gramian of the dual `(Aᵀ, Cᵀ)`, [`dual`] weight.
+///
+/// Only `(A, B)` (resp. `(A, C)`) and the weight enter. The blocks are those of
+/// the module documentation (one Schur form of `A`, the weight's Lyapunov
+/// equation, a Sylvester/Stein solve for `P12`) and the result is formed from
+/// the factored `P11 = S + (K L22)(K L22)ᵀ` (Hammarling factor of `S`), so it is
+/// PSD by construction.
+///
+/// Errors: `InvalidInput` for shapes or non-finite entries, `NotStable` for an
+/// unstable `A` or weight, `Singular`/`NoConvergence` from the kernels.
+pub fn weighted_gramian(
+    a: MatRef<'_, f64>,
+    bc: MatRef<'_, f64>,
+    weight: Weight<'_>,
+    side: WeightSide,
+    discrete: bool,
+    par: Par,
+) -> Result<Mat<f64>> {
+    let n = require_square(a, "A")?;
+    let (a, b, w) = match side {
+        WeightSide::Input => {
+            require_shape(bc, n, bc.ncols(), "B")?;
+            check_weight(&weight, "the input weight", Some(bc.ncols()), None)?;
+            (a, bc, weight)
+        }
+        WeightSide::Output => {
+            require_shape(bc, bc.nrows(), n, "C")?;
+            check_weight(&weight, "the output weight", None, Some(bc.nrows()))?;
+            (a.transpose(), bc.transpose(), dual(weight))
+        }
+    };
+    require_finite(&[(a, "A"), (b, "B/C")], &[w])?;
+    let (t, z) = real_schur(a, par)?;
+    require_stable(t.as_ref(), discrete, "the plant")?;
+    let bh = mul(z.transpose(), b, 1.0, par);
+    let s = side_factors(
+        t.as_ref(),
+        bh.as_ref(),
+        Some(w),
+        Variant::Enns,
+        discrete,
+        par,
+    )?;
+    // P11 = Z (S + E Eᵀ) Zᵀ = L Lᵀ + (Z E)(Z E)ᵀ, S = L̂ L̂ᵀ with the right-hand
+    // side F Fᵀ (L = Z L̂ from the factor of the original-basis data Z F).
+    let zf = mul(z.as_ref(), s.f.as_ref(), 1.0, par);
+    let l = lyapunov_factor_schur(t.as_ref(), z.as_ref(), zf.as_ref(), discrete, par)?;
+    let ze = mul(z.as_ref(), s.e.as_ref(), 1.0, par);
+    let mut p = mul(l.as_ref(), l.transpose(), 1.0, par);
+    matmul(
+        p.as_mut(),
+        Accum::Add,
+        ze.as_ref(),
+        ze.transpose(),
+        1.0,
+        par,
+    );
+    // Exactly symmetric (the products are symmetric up to rounding).
+    for j in 0..n {
+        for i in 0..j {
+            let v = 0.5 * (p[(i, j)] + p[(j, i)]);
+            p[(i, j)] = v;
+            p[(j, i)] = v;
+        }
+    }
+    Ok(p)
+}
+
 /// Weighted Gramians of the stable `(A, B, C, D)` and their square-root balancing
 /// data (see the module documentation). `input` maps its inputs to the plant's
 /// `m` inputs, `output` the plant's `p` outputs to its outputs; both must be
@@ -482,35 +603,24 @@ pub fn weighted_balancer(
     if let Some(w) = &output {
         check_weight(w, "output_weight", None, Some(p))?;
     }
-    for (m, name) in [(a, "A"), (b, "B"), (c, "C"), (d, "D")] {
-        if !m.is_all_finite() {
-            return Err(GramianError::InvalidInput(format!(
-                "{name} must not contain NaN or Inf"
-            )));
-        }
-    }
-    for w in input.iter().chain(output.iter()) {
-        if ![w.a, w.b, w.c, w.d].iter().all(|m| m.is_all_finite()) {
-            return Err(GramianError::InvalidInput(
-                "the weights must not contain NaN or Inf".into(),
-            ));
-        }
-    }
+    let weights: Vec<Weight<'_>> = input.iter().chain(output.iter()).copied().collect();
+    require_finite(&[(a, "A"), (b, "B"), (c, "C"), (d, "D")], &weights)?;
     let (t, z) = real_schur(a, par)?;
     require_stable(t.as_ref(), discrete, "the plant")?;
     let bh = mul(z.transpose(), b, 1.0, par);
     let ch = mul(c, z.as_ref(), 1.0, par);
-    let sc = side(t.as_ref(), bh.as_ref(), input, variant, discrete, par)?;
+    let sc = side_factors(t.as_ref(), bh.as_ref(), input, variant, discrete, par)?;
     // Dual side in the flipped basis: Aᵀ = (Z J) (J Tᵀ J) (Z J)ᵀ, input matrix J Ĉᵀ.
     let tf = Mat::from_fn(n, n, |i, j| t[(n - 1 - j, n - 1 - i)]);
     let cf = Mat::from_fn(n, p, |i, j| ch[(j, n - 1 - i)]);
-    let dual = output.map(|w| Weight {
-        a: w.a.transpose(),
-        b: w.c.transpose(),
-        c: w.b.transpose(),
-        d: w.d.transpose(),
-    });
-    let so = side(tf.as_ref(), cf.as_ref(), dual, variant, discrete, par)?;
+    let so = side_factors(
+        tf.as_ref(),
+        cf.as_ref(),
+        output.map(dual),
+        variant,
+        discrete,
+        par,
+    )?;
     drop(tf);
     // Back from the flipped basis: the flipped solution X̃ with right-hand side
     // F Fᵀ gives Q̂ = J X̃ J, which solves Tᵀ Q̂ + Q̂ T + Gᵀ G = 0 with G = (J F)ᵀ.
@@ -542,6 +652,7 @@ pub fn weighted_balancer(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::linalg::lyapunov::{solve_continuous_lyapunov_real, solve_discrete_lyapunov_real};
 
     fn sample(n: usize, m: usize, seed: u64) -> Mat<f64> {
         let mut state = seed;
@@ -602,6 +713,152 @@ mod tests {
         x.as_ref().submatrix(0, 0, n, n).to_owned()
     }
 
+    /// The leading block of the dense observability Gramian of `W_o G`
+    /// (`Ā = [A 0; B_v C A_v]`, `C̄ = [D_v C  C_v]`), reference.
+    fn cascade_q11(a: &Mat<f64>, c: &Mat<f64>, v: Weight<'_>, discrete: bool) -> Mat<f64> {
+        let (n, nv) = (a.nrows(), v.a.nrows());
+        let bvc = v.b * c;
+        let abar = Mat::from_fn(n + nv, n + nv, |i, j| match (i < n, j < n) {
+            (true, true) => a[(i, j)],
+            (true, false) => 0.0,
+            (false, true) => bvc[(i - n, j)],
+            (false, false) => v.a[(i - n, j - n)],
+        });
+        let dvc = v.d * c;
+        let cbar = Mat::from_fn(v.c.nrows(), n + nv, |i, j| {
+            if j < n {
+                dvc[(i, j)]
+            } else {
+                v.c[(i, j - n)]
+            }
+        });
+        let cc = cbar.transpose() * &cbar;
+        let at = abar.transpose().to_owned();
+        let x = if discrete {
+            solve_discrete_lyapunov_real(at.as_ref(), cc.as_ref(), Par::Seq)
+                .unwrap()
+                .x
+        } else {
+            let neg = Mat::from_fn(n + nv, n + nv, |i, j| -cc[(i, j)]);
+            solve_continuous_lyapunov_real(at.as_ref(), neg.as_ref(), Par::Seq)
+                .unwrap()
+                .x
+        };
+        x.as_ref().submatrix(0, 0, n, n).to_owned()
+    }
+
+    /// [`weighted_gramian`] (structured) against the dense Lyapunov solve of the
+    /// whole cascade, both sides, continuous and discrete, with a 2×2 block in
+    /// the weight (complex poles) and `D_w ≠ 0`.
+    #[test]
+    fn weighted_gramian_matches_dense_cascade() {
+        for discrete in [false, true] {
+            let (n, m, p, nw) = (8, 2, 3, 4);
+            let a = stable(n, 21, discrete);
+            let (b, c) = (sample(n, m, 22), sample(p, n, 23));
+            let aw = stable(nw, 24, discrete);
+            let (bw, cw, dw) = (sample(nw, 3, 25), sample(m, nw, 26), sample(m, 3, 27));
+            let wi = Weight {
+                a: aw.as_ref(),
+                b: bw.as_ref(),
+                c: cw.as_ref(),
+                d: dw.as_ref(),
+            };
+            let av = stable(nw, 28, discrete);
+            let (bv, cv, dv) = (sample(nw, p, 29), sample(2, nw, 30), sample(2, p, 31));
+            let wo = Weight {
+                a: av.as_ref(),
+                b: bv.as_ref(),
+                c: cv.as_ref(),
+                d: dv.as_ref(),
+            };
+            let cases = [
+                (
+                    WeightSide::Input,
+                    b.as_ref(),
+                    wi,
+                    cascade_p11(&a, &b, wi, discrete),
+                ),
+                (
+                    WeightSide::Output,
+                    c.as_ref(),
+                    wo,
+                    cascade_q11(&a, &c, wo, discrete),
+                ),
+            ];
+            for (side, bc, w, reference) in cases {
+                let got = weighted_gramian(a.as_ref(), bc, w, side, discrete, Par::Seq).unwrap();
+                let err = (&got - &reference).norm_l2() / reference.norm_l2();
+                assert!(
+                    err < 1e-12,
+                    "{side:?}, discrete={discrete}: relative error {err:e}"
+                );
+                assert_eq!(got, got.transpose().to_owned());
+            }
+        }
+    }
+
+    #[test]
+    fn weighted_gramian_rejects_bad_input() {
+        let a = stable(3, 1, false);
+        let (b, c) = (sample(3, 1, 2), sample(2, 3, 3));
+        let (pos, neg) = (
+            Mat::from_fn(1, 1, |_, _| 1.0),
+            Mat::from_fn(1, 1, |_, _| -1.0),
+        );
+        let two = Mat::from_fn(2, 1, |_, _| 1.0);
+        let zero1 = Mat::<f64>::zeros(1, 1);
+        let zero2 = Mat::<f64>::zeros(2, 1);
+        fn weight<'a>(
+            a: &'a Mat<f64>,
+            b: &'a Mat<f64>,
+            c: &'a Mat<f64>,
+            d: &'a Mat<f64>,
+        ) -> Weight<'a> {
+            Weight {
+                a: a.as_ref(),
+                b: b.as_ref(),
+                c: c.as_ref(),
+                d: d.as_ref(),
+            }
+        }
+        let run = |bc: MatRef<'_, f64>, w: Weight<'_>, side: WeightSide| {
+            weighted_gramian(a.as_ref(), bc, w, side, false, Par::Seq)
+        };
+        // An unstable weight, then one with 2 outputs for the plant's 1 input,
+        // then one with 1 input for the plant's 2 outputs.
+        let r = run(
+            b.as_ref(),
+            weight(&pos, &pos, &pos, &zero1),
+            WeightSide::Input,
+        );
+        assert!(matches!(r, Err(GramianError::NotStable(_))), "{r:?}");
+        let r = run(
+            b.as_ref(),
+            weight(&neg, &pos, &two, &zero2),
+            WeightSide::Input,
+        );
+        assert!(
+            matches!(&r, Err(GramianError::InvalidInput(s)) if s.contains("2 outputs")),
+            "{r:?}"
+        );
+        let r = run(
+            c.as_ref(),
+            weight(&neg, &pos, &pos, &zero1),
+            WeightSide::Output,
+        );
+        assert!(
+            matches!(&r, Err(GramianError::InvalidInput(s)) if s.contains("1 inputs")),
+            "{r:?}"
+        );
+        let r = run(
+            b.transpose(),
+            weight(&neg, &pos, &pos, &zero1),
+            WeightSide::Input,
+        );
+        assert!(matches!(r, Err(GramianError::InvalidInput(_))), "{r:?}");
+    }
+
     #[test]
     fn enns_block_matches_dense_cascade() {
         for discrete in [false, true] {
@@ -618,7 +875,7 @@ mod tests {
             };
             let (t, z) = real_schur(a.as_ref(), Par::Seq).unwrap();
             let bh = z.transpose() * &b;
-            let sd = side(
+            let sd = side_factors(
                 t.as_ref(),
                 bh.as_ref(),
                 Some(w),
