@@ -42,7 +42,7 @@
 //!   and `‖W_o (G − G_r) W_i‖∞ ≤ 2 ‖W_o L‖∞ ‖K W_i‖∞ Σ_{j>r} σ_j`.
 //!
 //! Everything runs in the Schur basis of `A = Z T Zᵀ` (one Schur form): the
-//! weight's blocks by the dense kernels (small), the coupling block by the
+//! weight's block on the weight's own Schur form, the coupling block by the
 //! triangular Sylvester/Stein kernels; the observability side uses the flipped
 //! form `J Tᵀ J` (upper quasi-triangular, `J` the reversal), as in
 //! [`crate::linalg::hammarling`]. The Gramians enter the balancing SVD as
@@ -53,16 +53,19 @@
 //! `X = G Φ Gᵀ` (`G` with `m + n_w` columns); both factors come from
 //! [`gramian_factors_schur`] (Hammarling) on the one Schur form, and the
 //! square-root projection is that of [`Balancer::from_factors_in_basis`].
+//! [`weighted_gramian`] returns one side's Enns block `P11` (`Q11`) as a matrix
+//! (for Enns' plant reduction, [`crate::mor::plant`]).
 //!
 //! | here | paper / SLICOT |
 //! | --- | --- |
+//! | [`weighted_gramian`] | Enns (1984), paper 002 Table III.1 (one side); `AB09IY` (`JOBC`/`JOBO = 'S'`), the matrix instead of its factor |
 //! | [`Variant::Enns`] | Enns (1984), paper 002 Table III.1; `AB09ID` (`JOBC = JOBO = 'S'`, `ALPHAC = ALPHAO = 0`) |
 //! | [`Variant::Enhanced`] | Varga–Anderson (2003); `AB09ID` (`JOBC = JOBO = 'E'`), `AB09IY` |
 //! | [`Variant::Wsl`] | Wang, Sreeram & Liu, IEEE TAC 44 (1999) |
 //! | [`weighted_balancer`] + [`Balancer::truncate`] | `AB09ID` (`JOB = 'B'`) |
 
 use crate::error::{require_shape, require_square, require_system, GramianError, Result};
-use crate::linalg::hammarling::{gramian_factors_schur, lyapunov_factor_schur};
+use crate::linalg::hammarling::gramian_factors_schur;
 use crate::linalg::lyapunov::{
     solve_triangular_discrete_lyapunov_real, solve_triangular_lyapunov_real,
 };
@@ -515,10 +518,12 @@ fn dual(w: Weight<'_>) -> Weight<'_> {
 ///   computed as the `Input` Gramian of the dual `(Aᵀ, Cᵀ)`, [`dual`] weight.
 ///
 /// Only `(A, B)` (resp. `(A, C)`) and the weight enter. The blocks are those of
-/// the module documentation (one Schur form of `A`, the weight's Lyapunov
-/// equation, a Sylvester/Stein solve for `P12`) and the result is formed from
-/// the factored `P11 = S + (K L22)(K L22)ᵀ` (Hammarling factor of `S`), so it is
-/// PSD by construction.
+/// the module documentation, never one dense `(n + n_w)` equation: one Schur
+/// form of `A`, the weight's Lyapunov (Stein) equation on the weight's Schur
+/// form, a triangular Sylvester (Stein) solve for `P12`, and the plant block's
+/// triangular Lyapunov (Stein) equation with `X = G Φ Gᵀ`. The result is the
+/// matrix itself, exactly symmetric and PSD up to rounding (the balancing of
+/// [`weighted_balancer`] works with factors instead, for its small values).
 ///
 /// Errors: `InvalidInput` for shapes or non-finite entries, `NotStable` for an
 /// unstable `A` or weight, `Singular`/`NoConvergence` from the kernels.
@@ -547,28 +552,20 @@ pub fn weighted_gramian(
     let (t, z) = real_schur(a, par)?;
     require_stable(t.as_ref(), discrete, "the plant")?;
     let bh = mul(z.transpose(), b, 1.0, par);
-    let s = side_factors(
-        t.as_ref(),
-        bh.as_ref(),
-        Some(w),
-        Variant::Enns,
-        discrete,
-        par,
-    )?;
-    // P11 = Z (S + E Eᵀ) Zᵀ = L Lᵀ + (Z E)(Z E)ᵀ, S = L̂ L̂ᵀ with the right-hand
-    // side F Fᵀ (L = Z L̂ from the factor of the original-basis data Z F).
-    let zf = mul(z.as_ref(), s.f.as_ref(), 1.0, par);
-    let l = lyapunov_factor_schur(t.as_ref(), z.as_ref(), zf.as_ref(), discrete, par)?;
-    let ze = mul(z.as_ref(), s.e.as_ref(), 1.0, par);
-    let mut p = mul(l.as_ref(), l.transpose(), 1.0, par);
-    matmul(
-        p.as_mut(),
-        Accum::Add,
-        ze.as_ref(),
-        ze.transpose(),
-        1.0,
-        par,
-    );
+    let (p22, p12) = coupling(t.as_ref(), bh.as_ref(), w, discrete, par)?;
+    let (g, phi) = plant_rhs(t.as_ref(), bh.as_ref(), w, p22.as_ref(), p12, discrete, par);
+    // In the Schur basis, P11 = Z Y Zᵀ: T Y + Y Tᵀ = −G Φ Gᵀ (continuous) or
+    // Y − T Y Tᵀ = G Φ Gᵀ (discrete).
+    let sign = if discrete { 1.0 } else { -1.0 };
+    let gphi = mul(g.as_ref(), phi.as_ref(), sign, par);
+    let mut y = mul(gphi.as_ref(), g.transpose(), 1.0, par);
+    if discrete {
+        solve_triangular_discrete_lyapunov_real(t.as_ref(), y.as_mut(), par)?;
+    } else {
+        solve_triangular_lyapunov_real(t.as_ref(), y.as_mut(), par)?;
+    }
+    let zy = mul(z.as_ref(), y.as_ref(), 1.0, par);
+    let mut p = mul(zy.as_ref(), z.transpose(), 1.0, par);
     // Exactly symmetric (the products are symmetric up to rounding).
     for j in 0..n {
         for i in 0..j {
