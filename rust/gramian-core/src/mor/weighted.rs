@@ -71,7 +71,9 @@ use crate::linalg::lyapunov::{
 };
 use crate::linalg::schur::blocks::eigenvalues;
 use crate::linalg::schur::real_schur;
-use crate::linalg::sylvester::{solve_triangular_stein_real, solve_triangular_sylvester_real};
+use crate::linalg::sylvester::{
+    back_transform, solve_triangular_stein_real, solve_triangular_sylvester_real, Product,
+};
 use crate::mor::balance::Balancer;
 use crate::systems::interconnect::System;
 use faer::linalg::matmul::matmul;
@@ -170,8 +172,8 @@ fn coupling(
     } else {
         solve_triangular_lyapunov_real(tw.as_ref(), y22.as_mut(), par)?;
     }
-    let zy = mul(zw.as_ref(), y22.as_ref(), 1.0, par);
-    let p22 = mul(zy.as_ref(), zw.transpose(), 1.0, par);
+    back_transform(zw.as_ref(), &mut y22, zw.as_ref(), Product::Hermitian, par);
+    let p22 = y22;
     // R = B (C_w P22 [A_wᵀ] + D_w B_wᵀ); with Y = P12 Z_w the equation is
     // T Y + Y T_wᵀ = −R Z_w (continuous) or Y − T Y T_wᵀ = R Z_w (discrete).
     let cp = mul(w.c, p22.as_ref(), 1.0, par);
@@ -564,17 +566,9 @@ pub fn weighted_gramian(
     } else {
         solve_triangular_lyapunov_real(t.as_ref(), y.as_mut(), par)?;
     }
-    let zy = mul(z.as_ref(), y.as_ref(), 1.0, par);
-    let mut p = mul(zy.as_ref(), z.transpose(), 1.0, par);
-    // Exactly symmetric (the products are symmetric up to rounding).
-    for j in 0..n {
-        for i in 0..j {
-            let v = 0.5 * (p[(i, j)] + p[(j, i)]);
-            p[(i, j)] = v;
-            p[(j, i)] = v;
-        }
-    }
-    Ok(p)
+    // Z Y Zᵀ as a Hermitian product: exactly symmetric.
+    back_transform(z.as_ref(), &mut y, z.as_ref(), Product::Hermitian, par);
+    Ok(y)
 }
 
 /// Weighted Gramians of the stable `(A, B, C, D)` and their square-root balancing
@@ -819,41 +813,42 @@ mod tests {
                 d: d.as_ref(),
             }
         }
-        let run = |bc: MatRef<'_, f64>, w: Weight<'_>, side: WeightSide| {
-            weighted_gramian(a.as_ref(), bc, w, side, false, Par::Seq)
-        };
-        // An unstable weight, then one with 2 outputs for the plant's 1 input,
-        // then one with 1 input for the plant's 2 outputs.
-        let r = run(
-            b.as_ref(),
-            weight(&pos, &pos, &pos, &zero1),
-            WeightSide::Input,
-        );
-        assert!(matches!(r, Err(GramianError::NotStable(_))), "{r:?}");
-        let r = run(
-            b.as_ref(),
-            weight(&neg, &pos, &two, &zero2),
-            WeightSide::Input,
-        );
-        assert!(
-            matches!(&r, Err(GramianError::InvalidInput(s)) if s.contains("2 outputs")),
-            "{r:?}"
-        );
-        let r = run(
-            c.as_ref(),
-            weight(&neg, &pos, &pos, &zero1),
-            WeightSide::Output,
-        );
-        assert!(
-            matches!(&r, Err(GramianError::InvalidInput(s)) if s.contains("1 inputs")),
-            "{r:?}"
-        );
-        let r = run(
-            b.transpose(),
-            weight(&neg, &pos, &pos, &zero1),
-            WeightSide::Input,
-        );
-        assert!(matches!(r, Err(GramianError::InvalidInput(_))), "{r:?}");
+        // An unstable weight; 2 outputs for the plant's 1 input; 1 input for the
+        // plant's 2 outputs; a B with the wrong number of rows.
+        let cases = [
+            (
+                b.as_ref(),
+                weight(&pos, &pos, &pos, &zero1),
+                WeightSide::Input,
+                "must be stable",
+            ),
+            (
+                b.as_ref(),
+                weight(&neg, &pos, &two, &zero2),
+                WeightSide::Input,
+                "2 outputs",
+            ),
+            (
+                c.as_ref(),
+                weight(&neg, &pos, &pos, &zero1),
+                WeightSide::Output,
+                "1 inputs",
+            ),
+            (
+                b.transpose(),
+                weight(&neg, &pos, &pos, &zero1),
+                WeightSide::Input,
+                "B must",
+            ),
+        ];
+        for (bc, w, side, expected) in cases {
+            match weighted_gramian(a.as_ref(), bc, w, side, false, Par::Seq) {
+                Err(GramianError::NotStable(msg) | GramianError::InvalidInput(msg)) => {
+                    assert!(msg.contains(expected), "{msg:?} lacks {expected:?}")
+                }
+                other => panic!("{side:?}, {expected:?}: got {other:?}"),
+            }
+        }
     }
 
     #[test]
