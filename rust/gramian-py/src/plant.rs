@@ -4,8 +4,8 @@
 
 use crate::convert::{parallelism, to_numpy, view};
 use crate::errors::run;
+use crate::weighted::{weight_view, WeightPy};
 use gramian_core::mor::plant::{self, Uncertainty};
-use gramian_core::systems::interconnect::System;
 use numpy::{PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -24,29 +24,21 @@ fn side(uncertainty: &str) -> PyResult<Uncertainty> {
 }
 
 /// `f(U)`: the weighted Gramian of `(F, G, H)` with the stable weighting `w`
-/// (`(A, B, C, D)`), on the plant's states.
+/// (`(A, B, C, D)`), on the plant's states (`mor::plant::weighted_gramian`).
 #[pyfunction]
 fn plant_weighted_gramian<'py>(
     py: Python<'py>,
     f: In<'py>,
     g: In<'py>,
     h: In<'py>,
-    w: (In<'py>, In<'py>, In<'py>, In<'py>),
+    w: WeightPy<'py>,
     uncertainty: &str,
 ) -> PyResult<Arr<'py>> {
     let which = side(uncertainty)?;
     let (vf, vg, vh) = (view(&f, "F")?, view(&g, "G")?, view(&h, "H")?);
-    let vw = (
-        view(&w.0, "A")?,
-        view(&w.1, "B")?,
-        view(&w.2, "C")?,
-        view(&w.3, "D")?,
-    );
-    let par = parallelism(vf.nrows() + vw.0.nrows());
-    let u = run(py, || {
-        let sys = System::new(vw.0, vw.1, vw.2, vw.3, "the weighting")?;
-        plant::weighted_gramian(vf, vg, vh, sys, which, par)
-    })?;
+    let vw = weight_view(&w, "the weighting")?;
+    let par = parallelism(vf.nrows() + vw.a.nrows());
+    let u = run(py, || plant::weighted_gramian(vf, vg, vh, vw, which, par))?;
     Ok(to_numpy(py, &u))
 }
 

@@ -9,14 +9,16 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 type Arr<'py> = Bound<'py, PyArray2<f64>>;
-type WeightPy<'py> = (
+/// A weight `(A, B, C, D)` as it comes from Python.
+pub(crate) type WeightPy<'py> = (
     PyReadonlyArray2<'py, f64>,
     PyReadonlyArray2<'py, f64>,
     PyReadonlyArray2<'py, f64>,
     PyReadonlyArray2<'py, f64>,
 );
 
-fn weight_view<'a>(w: &'a WeightPy<'_>, name: &str) -> PyResult<Weight<'a>> {
+/// Zero-copy views of a weight tuple (`name` prefixes the matrices in errors).
+pub(crate) fn weight_view<'a>(w: &'a WeightPy<'_>, name: &str) -> PyResult<Weight<'a>> {
     Ok(Weight {
         a: view(&w.0, &format!("{name}.A"))?,
         b: view(&w.1, &format!("{name}.B"))?,

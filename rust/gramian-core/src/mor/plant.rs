@@ -29,8 +29,7 @@
 //! the coupling block, one Schur form of `F`): this module only says which side.
 
 use crate::error::{require_shape, require_square, GramianError, Result};
-use crate::mor::weighted::{self, WeightSide};
-use crate::systems::interconnect::System;
+use crate::mor::weighted::{self, Weight, WeightSide};
 use faer::{Mat, MatRef, Par};
 
 /// Which Gramian the fixed point iterates on.
@@ -70,7 +69,7 @@ pub fn weighted_gramian(
     f: MatRef<'_, f64>,
     g: MatRef<'_, f64>,
     h: MatRef<'_, f64>,
-    w: System<'_>,
+    w: Weight<'_>,
     side: Uncertainty,
     par: Par,
 ) -> Result<Mat<f64>> {
@@ -178,7 +177,7 @@ pub fn project(
 mod tests {
     use super::*;
     use crate::linalg::lyapunov::solve_continuous_lyapunov_real;
-    use crate::systems::interconnect::series;
+    use crate::systems::interconnect::{series, System};
 
     /// `G_s = 1/(s + 1/2)` (output normal: F = −1/2, H = 1), `W = 1/(s+2)`: the
     /// cascade `x_w' = −2 x_w + u`, `x' = −x/2 + x_w`, its Lyapunov equation solved by hand.

@@ -645,6 +645,20 @@ mod tests {
     use super::*;
     use crate::linalg::lyapunov::{solve_continuous_lyapunov_real, solve_discrete_lyapunov_real};
 
+    fn weight<'a>(
+        a: &'a Mat<f64>,
+        b: &'a Mat<f64>,
+        c: &'a Mat<f64>,
+        d: &'a Mat<f64>,
+    ) -> Weight<'a> {
+        Weight {
+            a: a.as_ref(),
+            b: b.as_ref(),
+            c: c.as_ref(),
+            d: d.as_ref(),
+        }
+    }
+
     fn sample(n: usize, m: usize, seed: u64) -> Mat<f64> {
         let mut state = seed;
         Mat::from_fn(n, m, |_, _| {
@@ -690,18 +704,19 @@ mod tests {
                 w.b[(i - n, j)]
             }
         });
-        let bb = &bbar * bbar.transpose();
+        leading_block(&abar, &(&bbar * bbar.transpose()), n, discrete)
+    }
+
+    /// `X[:n, :n]` of the dense solution of `A X + X Aᵀ + Q = 0` (continuous) or
+    /// `A X Aᵀ − X + Q = 0` (discrete).
+    fn leading_block(a: &Mat<f64>, q: &Mat<f64>, n: usize, discrete: bool) -> Mat<f64> {
         let x = if discrete {
-            solve_discrete_lyapunov_real(abar.as_ref(), bb.as_ref(), Par::Seq)
-                .unwrap()
-                .x
+            solve_discrete_lyapunov_real(a.as_ref(), q.as_ref(), Par::Seq)
         } else {
-            let neg = Mat::from_fn(n + nw, n + nw, |i, j| -bb[(i, j)]);
-            solve_continuous_lyapunov_real(abar.as_ref(), neg.as_ref(), Par::Seq)
-                .unwrap()
-                .x
+            let neg = -q;
+            solve_continuous_lyapunov_real(a.as_ref(), neg.as_ref(), Par::Seq)
         };
-        x.as_ref().submatrix(0, 0, n, n).to_owned()
+        x.unwrap().x.as_ref().submatrix(0, 0, n, n).to_owned()
     }
 
     /// The leading block of the dense observability Gramian of `W_o G`
@@ -723,19 +738,8 @@ mod tests {
                 v.c[(i, j - n)]
             }
         });
-        let cc = cbar.transpose() * &cbar;
         let at = abar.transpose().to_owned();
-        let x = if discrete {
-            solve_discrete_lyapunov_real(at.as_ref(), cc.as_ref(), Par::Seq)
-                .unwrap()
-                .x
-        } else {
-            let neg = Mat::from_fn(n + nv, n + nv, |i, j| -cc[(i, j)]);
-            solve_continuous_lyapunov_real(at.as_ref(), neg.as_ref(), Par::Seq)
-                .unwrap()
-                .x
-        };
-        x.as_ref().submatrix(0, 0, n, n).to_owned()
+        leading_block(&at, &(cbar.transpose() * &cbar), n, discrete)
     }
 
     /// [`weighted_gramian`] (structured) against the dense Lyapunov solve of the
@@ -749,20 +753,10 @@ mod tests {
             let (b, c) = (sample(n, m, 22), sample(p, n, 23));
             let aw = stable(nw, 24, discrete);
             let (bw, cw, dw) = (sample(nw, 3, 25), sample(m, nw, 26), sample(m, 3, 27));
-            let wi = Weight {
-                a: aw.as_ref(),
-                b: bw.as_ref(),
-                c: cw.as_ref(),
-                d: dw.as_ref(),
-            };
+            let wi = weight(&aw, &bw, &cw, &dw);
             let av = stable(nw, 28, discrete);
             let (bv, cv, dv) = (sample(nw, p, 29), sample(2, nw, 30), sample(2, p, 31));
-            let wo = Weight {
-                a: av.as_ref(),
-                b: bv.as_ref(),
-                c: cv.as_ref(),
-                d: dv.as_ref(),
-            };
+            let wo = weight(&av, &bv, &cv, &dv);
             let cases = [
                 (
                     WeightSide::Input,
@@ -800,19 +794,6 @@ mod tests {
         let two = Mat::from_fn(2, 1, |_, _| 1.0);
         let zero1 = Mat::<f64>::zeros(1, 1);
         let zero2 = Mat::<f64>::zeros(2, 1);
-        fn weight<'a>(
-            a: &'a Mat<f64>,
-            b: &'a Mat<f64>,
-            c: &'a Mat<f64>,
-            d: &'a Mat<f64>,
-        ) -> Weight<'a> {
-            Weight {
-                a: a.as_ref(),
-                b: b.as_ref(),
-                c: c.as_ref(),
-                d: d.as_ref(),
-            }
-        }
         // An unstable weight; 2 outputs for the plant's 1 input; 1 input for the
         // plant's 2 outputs; a B with the wrong number of rows.
         let cases = [
@@ -859,12 +840,7 @@ mod tests {
             let b = sample(n, m, 2);
             let aw = stable(nw, 3, discrete);
             let (bw, cw, dw) = (sample(nw, mw, 4), sample(m, nw, 5), sample(m, mw, 6));
-            let w = Weight {
-                a: aw.as_ref(),
-                b: bw.as_ref(),
-                c: cw.as_ref(),
-                d: dw.as_ref(),
-            };
+            let w = weight(&aw, &bw, &cw, &dw);
             let (t, z) = real_schur(a.as_ref(), Par::Seq).unwrap();
             let bh = z.transpose() * &b;
             let sd = side_factors(
@@ -902,12 +878,7 @@ mod tests {
         let b = sample(n, m, 12);
         let aw = stable(nw, 13, false);
         let (bw, cw, dw) = (sample(nw, 2, 14), sample(m, nw, 15), sample(m, 2, 16));
-        let w = Weight {
-            a: aw.as_ref(),
-            b: bw.as_ref(),
-            c: cw.as_ref(),
-            d: dw.as_ref(),
-        };
+        let w = weight(&aw, &bw, &cw, &dw);
         let (t, z) = real_schur(a.as_ref(), Par::Seq).unwrap();
         let bh = z.transpose() * &b;
         let (p22, p12) = coupling(t.as_ref(), bh.as_ref(), w, false, Par::Seq).unwrap();
@@ -956,12 +927,7 @@ mod tests {
         let (b, c, d) = (sample(4, 1, 2), sample(1, 4, 3), Mat::<f64>::zeros(1, 1));
         let aw = Mat::from_fn(1, 1, |_, _| 1.0);
         let one = Mat::from_fn(1, 1, |_, _| 1.0);
-        let w = Weight {
-            a: aw.as_ref(),
-            b: one.as_ref(),
-            c: one.as_ref(),
-            d: one.as_ref(),
-        };
+        let w = weight(&aw, &one, &one, &one);
         let r = weighted_balancer(
             a.as_ref(),
             b.as_ref(),
