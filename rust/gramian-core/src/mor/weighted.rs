@@ -42,7 +42,7 @@
 //!   and `‖W_o (G − G_r) W_i‖∞ ≤ 2 ‖W_o L‖∞ ‖K W_i‖∞ Σ_{j>r} σ_j`.
 //!
 //! Everything runs in the Schur basis of `A = Z T Zᵀ` (one Schur form): the
-//! weight's blocks by the dense kernels (small), the coupling block by the
+//! weight's block on the weight's own Schur form, the coupling block by the
 //! triangular Sylvester/Stein kernels; the observability side uses the flipped
 //! form `J Tᵀ J` (upper quasi-triangular, `J` the reversal), as in
 //! [`crate::linalg::hammarling`]. The Gramians enter the balancing SVD as
@@ -53,31 +53,44 @@
 //! `X = G Φ Gᵀ` (`G` with `m + n_w` columns); both factors come from
 //! [`gramian_factors_schur`] (Hammarling) on the one Schur form, and the
 //! square-root projection is that of [`Balancer::from_factors_in_basis`].
+//! [`weighted_gramian`] returns one side's Enns block `P11` (`Q11`) as a matrix
+//! (for Enns' plant reduction, [`crate::mor::plant`]).
 //!
 //! | here | paper / SLICOT |
 //! | --- | --- |
+//! | [`weighted_gramian`] | Enns (1984), paper 002 Table III.1 (one side); `AB09IY` (`JOBC`/`JOBO = 'S'`), the matrix instead of its factor |
 //! | [`Variant::Enns`] | Enns (1984), paper 002 Table III.1; `AB09ID` (`JOBC = JOBO = 'S'`, `ALPHAC = ALPHAO = 0`) |
 //! | [`Variant::Enhanced`] | Varga–Anderson (2003); `AB09ID` (`JOBC = JOBO = 'E'`), `AB09IY` |
 //! | [`Variant::Wsl`] | Wang, Sreeram & Liu, IEEE TAC 44 (1999) |
 //! | [`weighted_balancer`] + [`Balancer::truncate`] | `AB09ID` (`JOB = 'B'`) |
 
-use crate::error::{require_system, GramianError, Result};
+use crate::error::{require_shape, require_square, require_system, GramianError, Result};
 use crate::linalg::hammarling::gramian_factors_schur;
-use crate::linalg::lyapunov::{solve_continuous_lyapunov_real, solve_discrete_lyapunov_real};
+use crate::linalg::lyapunov::{
+    solve_triangular_discrete_lyapunov_real, solve_triangular_lyapunov_real,
+};
 use crate::linalg::schur::blocks::eigenvalues;
 use crate::linalg::schur::real_schur;
-use crate::linalg::sylvester::{solve_triangular_stein_real, solve_triangular_sylvester_real};
+use crate::linalg::sylvester::{
+    back_transform, solve_triangular_stein_real, solve_triangular_sylvester_real, Product,
+};
 use crate::mor::balance::Balancer;
+use crate::systems::interconnect::System;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};
 
-/// A frequency weight `(A, B, C, D)` (stable, proper).
-#[derive(Debug, Clone, Copy)]
-pub struct Weight<'a> {
-    pub a: MatRef<'a, f64>,
-    pub b: MatRef<'a, f64>,
-    pub c: MatRef<'a, f64>,
-    pub d: MatRef<'a, f64>,
+/// A frequency weight `(A, B, C, D)` (stable, proper): a [`System`] whose
+/// fields may be filled directly (the checks are [`weighted_balancer`]'s and
+/// [`weighted_gramian`]'s).
+pub type Weight<'a> = System<'a>;
+
+/// The side of the plant a weight sits on (see [`weighted_gramian`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WeightSide {
+    /// `G W_i`: the weight feeds the plant's inputs (controllability Gramian).
+    Input,
+    /// `W_o G`: the weight is fed by the plant's outputs (observability Gramian).
+    Output,
 }
 
 /// The choice of weighted Gramians (see the module documentation).
@@ -149,13 +162,18 @@ fn coupling(
 ) -> Result<(Mat<f64>, Mat<f64>)> {
     let (tw, zw) = real_schur(w.a, par)?;
     require_stable(tw.as_ref(), discrete, "the weight")?;
-    let p22 = if discrete {
-        let bwbwt = mul(w.b, w.b.transpose(), 1.0, par);
-        solve_discrete_lyapunov_real(w.a, bwbwt.as_ref(), par)?.x
+    // P22 = Z_w Y22 Z_wᵀ: T_w Y22 + Y22 T_wᵀ = −B̂_w B̂_wᵀ (continuous) or
+    // Y22 − T_w Y22 T_wᵀ = B̂_w B̂_wᵀ (discrete), B̂_w = Z_wᵀ B_w.
+    let bwh = mul(zw.transpose(), w.b, 1.0, par);
+    let sign = if discrete { 1.0 } else { -1.0 };
+    let mut y22 = mul(bwh.as_ref(), bwh.transpose(), sign, par);
+    if discrete {
+        solve_triangular_discrete_lyapunov_real(tw.as_ref(), y22.as_mut(), par)?;
     } else {
-        let neg = mul(w.b, w.b.transpose(), -1.0, par);
-        solve_continuous_lyapunov_real(w.a, neg.as_ref(), par)?.x
-    };
+        solve_triangular_lyapunov_real(tw.as_ref(), y22.as_mut(), par)?;
+    }
+    back_transform(zw.as_ref(), &mut y22, zw.as_ref(), Product::Hermitian, par);
+    let p22 = y22;
     // R = B (C_w P22 [A_wᵀ] + D_w B_wᵀ); with Y = P12 Z_w the equation is
     // T Y + Y T_wᵀ = −R Z_w (continuous) or Y − T Y T_wᵀ = R Z_w (discrete).
     let cp = mul(w.c, p22.as_ref(), 1.0, par);
@@ -166,7 +184,6 @@ fn coupling(
     };
     matmul(inner.as_mut(), Accum::Add, w.d, w.b.transpose(), 1.0, par);
     let r = mul(bh, inner.as_ref(), 1.0, par);
-    let sign = if discrete { 1.0 } else { -1.0 };
     let mut y = mul(r.as_ref(), zw.as_ref(), sign, par);
     if discrete {
         solve_triangular_stein_real(t, tw.as_ref(), y.as_mut(), par)?;
@@ -378,7 +395,7 @@ struct Side {
     ratio: f64,
 }
 
-fn side(
+fn side_factors(
     t: MatRef<'_, f64>,
     bh: MatRef<'_, f64>,
     weight: Option<Weight<'_>>,
@@ -459,6 +476,101 @@ fn check_weight(
     Ok(())
 }
 
+/// `InvalidInput` unless the plant's matrices and the weights are finite.
+fn require_finite(plant: &[(MatRef<'_, f64>, &str)], weights: &[Weight<'_>]) -> Result<()> {
+    for (m, name) in plant {
+        if !m.is_all_finite() {
+            return Err(GramianError::InvalidInput(format!(
+                "{name} must not contain NaN or Inf"
+            )));
+        }
+    }
+    for w in weights {
+        if ![w.a, w.b, w.c, w.d].iter().all(|m| m.is_all_finite()) {
+            return Err(GramianError::InvalidInput(
+                "the weights must not contain NaN or Inf".into(),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The dual weight `(Aᵀ, Cᵀ, Bᵀ, Dᵀ)` (the transfer function transposed): an
+/// output weight of `(A, B, C)` is an input weight of `(Aᵀ, Cᵀ, Bᵀ)`.
+fn dual(w: Weight<'_>) -> Weight<'_> {
+    Weight {
+        a: w.a.transpose(),
+        b: w.c.transpose(),
+        c: w.b.transpose(),
+        d: w.d.transpose(),
+    }
+}
+
+/// Enns' frequency-weighted Gramian of the stable plant `A` (n × n) on the
+/// plant's states (paper 002 Table III.1), as a symmetric PSD n × n matrix:
+///
+/// * [`WeightSide::Input`], `bc = B` (n × m), `weight = W_i` with m outputs:
+///   `P11`, the leading block of the controllability Gramian `P̄` of the
+///   cascade `G W_i` (`u → W_i → G`), `Ā = [A B C_w; 0 A_w]`, `B̄ = [B D_w; B_w]`,
+///   `Ā P̄ + P̄ Āᵀ + B̄ B̄ᵀ = 0` (continuous) or `P̄ = Ā P̄ Āᵀ + B̄ B̄ᵀ` (discrete);
+/// * [`WeightSide::Output`], `bc = C` (p × n), `weight = W_o` with p inputs:
+///   `Q11`, the leading block of the observability Gramian `Q̄` of `W_o G`
+///   (`G → W_o`), `Ā = [A 0; B_v C A_v]`, `C̄ = [D_v C  C_v]`,
+///   `Āᵀ Q̄ + Q̄ Ā + C̄ᵀ C̄ = 0` (continuous) or `Q̄ = Āᵀ Q̄ Ā + C̄ᵀ C̄` (discrete);
+///   computed as the `Input` Gramian of the dual `(Aᵀ, Cᵀ)`, [`dual`] weight.
+///
+/// Only `(A, B)` (resp. `(A, C)`) and the weight enter. The blocks are those of
+/// the module documentation, never one dense `(n + n_w)` equation: one Schur
+/// form of `A`, the weight's Lyapunov (Stein) equation on the weight's Schur
+/// form, a triangular Sylvester (Stein) solve for `P12`, and the plant block's
+/// triangular Lyapunov (Stein) equation with `X = G Φ Gᵀ`. The result is the
+/// matrix itself, exactly symmetric and PSD up to rounding (the balancing of
+/// [`weighted_balancer`] works with factors instead, for its small values).
+///
+/// Errors: `InvalidInput` for shapes or non-finite entries, `NotStable` for an
+/// unstable `A` or weight, `Singular`/`NoConvergence` from the kernels.
+pub fn weighted_gramian(
+    a: MatRef<'_, f64>,
+    bc: MatRef<'_, f64>,
+    weight: Weight<'_>,
+    side: WeightSide,
+    discrete: bool,
+    par: Par,
+) -> Result<Mat<f64>> {
+    let n = require_square(a, "A")?;
+    let (a, b, w) = match side {
+        WeightSide::Input => {
+            require_shape(bc, n, bc.ncols(), "B")?;
+            check_weight(&weight, "the input weight", Some(bc.ncols()), None)?;
+            (a, bc, weight)
+        }
+        WeightSide::Output => {
+            require_shape(bc, bc.nrows(), n, "C")?;
+            check_weight(&weight, "the output weight", None, Some(bc.nrows()))?;
+            (a.transpose(), bc.transpose(), dual(weight))
+        }
+    };
+    require_finite(&[(a, "A"), (b, "B/C")], &[w])?;
+    let (t, z) = real_schur(a, par)?;
+    require_stable(t.as_ref(), discrete, "the plant")?;
+    let bh = mul(z.transpose(), b, 1.0, par);
+    let (p22, p12) = coupling(t.as_ref(), bh.as_ref(), w, discrete, par)?;
+    let (g, phi) = plant_rhs(t.as_ref(), bh.as_ref(), w, p22.as_ref(), p12, discrete, par);
+    // In the Schur basis, P11 = Z Y Zᵀ: T Y + Y Tᵀ = −G Φ Gᵀ (continuous) or
+    // Y − T Y Tᵀ = G Φ Gᵀ (discrete).
+    let sign = if discrete { 1.0 } else { -1.0 };
+    let gphi = mul(g.as_ref(), phi.as_ref(), sign, par);
+    let mut y = mul(gphi.as_ref(), g.transpose(), 1.0, par);
+    if discrete {
+        solve_triangular_discrete_lyapunov_real(t.as_ref(), y.as_mut(), par)?;
+    } else {
+        solve_triangular_lyapunov_real(t.as_ref(), y.as_mut(), par)?;
+    }
+    // Z Y Zᵀ as a Hermitian product: exactly symmetric.
+    back_transform(z.as_ref(), &mut y, z.as_ref(), Product::Hermitian, par);
+    Ok(y)
+}
+
 /// Weighted Gramians of the stable `(A, B, C, D)` and their square-root balancing
 /// data (see the module documentation). `input` maps its inputs to the plant's
 /// `m` inputs, `output` the plant's `p` outputs to its outputs; both must be
@@ -482,35 +594,24 @@ pub fn weighted_balancer(
     if let Some(w) = &output {
         check_weight(w, "output_weight", None, Some(p))?;
     }
-    for (m, name) in [(a, "A"), (b, "B"), (c, "C"), (d, "D")] {
-        if !m.is_all_finite() {
-            return Err(GramianError::InvalidInput(format!(
-                "{name} must not contain NaN or Inf"
-            )));
-        }
-    }
-    for w in input.iter().chain(output.iter()) {
-        if ![w.a, w.b, w.c, w.d].iter().all(|m| m.is_all_finite()) {
-            return Err(GramianError::InvalidInput(
-                "the weights must not contain NaN or Inf".into(),
-            ));
-        }
-    }
+    let weights: Vec<Weight<'_>> = input.iter().chain(output.iter()).copied().collect();
+    require_finite(&[(a, "A"), (b, "B"), (c, "C"), (d, "D")], &weights)?;
     let (t, z) = real_schur(a, par)?;
     require_stable(t.as_ref(), discrete, "the plant")?;
     let bh = mul(z.transpose(), b, 1.0, par);
     let ch = mul(c, z.as_ref(), 1.0, par);
-    let sc = side(t.as_ref(), bh.as_ref(), input, variant, discrete, par)?;
+    let sc = side_factors(t.as_ref(), bh.as_ref(), input, variant, discrete, par)?;
     // Dual side in the flipped basis: Aᵀ = (Z J) (J Tᵀ J) (Z J)ᵀ, input matrix J Ĉᵀ.
     let tf = Mat::from_fn(n, n, |i, j| t[(n - 1 - j, n - 1 - i)]);
     let cf = Mat::from_fn(n, p, |i, j| ch[(j, n - 1 - i)]);
-    let dual = output.map(|w| Weight {
-        a: w.a.transpose(),
-        b: w.c.transpose(),
-        c: w.b.transpose(),
-        d: w.d.transpose(),
-    });
-    let so = side(tf.as_ref(), cf.as_ref(), dual, variant, discrete, par)?;
+    let so = side_factors(
+        tf.as_ref(),
+        cf.as_ref(),
+        output.map(dual),
+        variant,
+        discrete,
+        par,
+    )?;
     drop(tf);
     // Back from the flipped basis: the flipped solution X̃ with right-hand side
     // F Fᵀ gives Q̂ = J X̃ J, which solves Tᵀ Q̂ + Q̂ T + Gᵀ G = 0 with G = (J F)ᵀ.
@@ -542,6 +643,21 @@ pub fn weighted_balancer(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::linalg::lyapunov::{solve_continuous_lyapunov_real, solve_discrete_lyapunov_real};
+
+    fn weight<'a>(
+        a: &'a Mat<f64>,
+        b: &'a Mat<f64>,
+        c: &'a Mat<f64>,
+        d: &'a Mat<f64>,
+    ) -> Weight<'a> {
+        Weight {
+            a: a.as_ref(),
+            b: b.as_ref(),
+            c: c.as_ref(),
+            d: d.as_ref(),
+        }
+    }
 
     fn sample(n: usize, m: usize, seed: u64) -> Mat<f64> {
         let mut state = seed;
@@ -588,18 +704,132 @@ mod tests {
                 w.b[(i - n, j)]
             }
         });
-        let bb = &bbar * bbar.transpose();
+        leading_block(&abar, &(&bbar * bbar.transpose()), n, discrete)
+    }
+
+    /// `X[:n, :n]` of the dense solution of `A X + X Aᵀ + Q = 0` (continuous) or
+    /// `A X Aᵀ − X + Q = 0` (discrete).
+    fn leading_block(a: &Mat<f64>, q: &Mat<f64>, n: usize, discrete: bool) -> Mat<f64> {
         let x = if discrete {
-            solve_discrete_lyapunov_real(abar.as_ref(), bb.as_ref(), Par::Seq)
-                .unwrap()
-                .x
+            solve_discrete_lyapunov_real(a.as_ref(), q.as_ref(), Par::Seq)
         } else {
-            let neg = Mat::from_fn(n + nw, n + nw, |i, j| -bb[(i, j)]);
-            solve_continuous_lyapunov_real(abar.as_ref(), neg.as_ref(), Par::Seq)
-                .unwrap()
-                .x
+            let neg = -q;
+            solve_continuous_lyapunov_real(a.as_ref(), neg.as_ref(), Par::Seq)
         };
-        x.as_ref().submatrix(0, 0, n, n).to_owned()
+        x.unwrap().x.as_ref().submatrix(0, 0, n, n).to_owned()
+    }
+
+    /// The leading block of the dense observability Gramian of `W_o G`
+    /// (`Ā = [A 0; B_v C A_v]`, `C̄ = [D_v C  C_v]`), reference.
+    fn cascade_q11(a: &Mat<f64>, c: &Mat<f64>, v: Weight<'_>, discrete: bool) -> Mat<f64> {
+        let (n, nv) = (a.nrows(), v.a.nrows());
+        let bvc = v.b * c;
+        let abar = Mat::from_fn(n + nv, n + nv, |i, j| match (i < n, j < n) {
+            (true, true) => a[(i, j)],
+            (true, false) => 0.0,
+            (false, true) => bvc[(i - n, j)],
+            (false, false) => v.a[(i - n, j - n)],
+        });
+        let dvc = v.d * c;
+        let cbar = Mat::from_fn(v.c.nrows(), n + nv, |i, j| {
+            if j < n {
+                dvc[(i, j)]
+            } else {
+                v.c[(i, j - n)]
+            }
+        });
+        let at = abar.transpose().to_owned();
+        leading_block(&at, &(cbar.transpose() * &cbar), n, discrete)
+    }
+
+    /// [`weighted_gramian`] (structured) against the dense Lyapunov solve of the
+    /// whole cascade, both sides, continuous and discrete, with a 2×2 block in
+    /// the weight (complex poles) and `D_w ≠ 0`.
+    #[test]
+    fn weighted_gramian_matches_dense_cascade() {
+        for discrete in [false, true] {
+            let (n, m, p, nw) = (8, 2, 3, 4);
+            let a = stable(n, 21, discrete);
+            let (b, c) = (sample(n, m, 22), sample(p, n, 23));
+            let aw = stable(nw, 24, discrete);
+            let (bw, cw, dw) = (sample(nw, 3, 25), sample(m, nw, 26), sample(m, 3, 27));
+            let wi = weight(&aw, &bw, &cw, &dw);
+            let av = stable(nw, 28, discrete);
+            let (bv, cv, dv) = (sample(nw, p, 29), sample(2, nw, 30), sample(2, p, 31));
+            let wo = weight(&av, &bv, &cv, &dv);
+            let cases = [
+                (
+                    WeightSide::Input,
+                    b.as_ref(),
+                    wi,
+                    cascade_p11(&a, &b, wi, discrete),
+                ),
+                (
+                    WeightSide::Output,
+                    c.as_ref(),
+                    wo,
+                    cascade_q11(&a, &c, wo, discrete),
+                ),
+            ];
+            for (side, bc, w, reference) in cases {
+                let got = weighted_gramian(a.as_ref(), bc, w, side, discrete, Par::Seq).unwrap();
+                let err = (&got - &reference).norm_l2() / reference.norm_l2();
+                assert!(
+                    err < 1e-12,
+                    "{side:?}, discrete={discrete}: relative error {err:e}"
+                );
+                assert_eq!(got, got.transpose().to_owned());
+            }
+        }
+    }
+
+    #[test]
+    fn weighted_gramian_rejects_bad_input() {
+        let a = stable(3, 1, false);
+        let (b, c) = (sample(3, 1, 2), sample(2, 3, 3));
+        let (pos, neg) = (
+            Mat::from_fn(1, 1, |_, _| 1.0),
+            Mat::from_fn(1, 1, |_, _| -1.0),
+        );
+        let two = Mat::from_fn(2, 1, |_, _| 1.0);
+        let zero1 = Mat::<f64>::zeros(1, 1);
+        let zero2 = Mat::<f64>::zeros(2, 1);
+        // An unstable weight; 2 outputs for the plant's 1 input; 1 input for the
+        // plant's 2 outputs; a B with the wrong number of rows.
+        let cases = [
+            (
+                b.as_ref(),
+                weight(&pos, &pos, &pos, &zero1),
+                WeightSide::Input,
+                "must be stable",
+            ),
+            (
+                b.as_ref(),
+                weight(&neg, &pos, &two, &zero2),
+                WeightSide::Input,
+                "2 outputs",
+            ),
+            (
+                c.as_ref(),
+                weight(&neg, &pos, &pos, &zero1),
+                WeightSide::Output,
+                "1 inputs",
+            ),
+            (
+                b.transpose(),
+                weight(&neg, &pos, &pos, &zero1),
+                WeightSide::Input,
+                "B must",
+            ),
+        ];
+        for (bc, w, side, expected) in cases {
+            match weighted_gramian(a.as_ref(), bc, w, side, false, Par::Seq) {
+                Err(GramianError::NotStable(msg) | GramianError::InvalidInput(msg)) => {
+                    assert!(msg.contains(expected), "{msg:?} lacks {expected:?}")
+                }
+                other => panic!("{side:?}, {expected:?}: got {other:?}"),
+            }
+        }
     }
 
     #[test]
@@ -610,15 +840,10 @@ mod tests {
             let b = sample(n, m, 2);
             let aw = stable(nw, 3, discrete);
             let (bw, cw, dw) = (sample(nw, mw, 4), sample(m, nw, 5), sample(m, mw, 6));
-            let w = Weight {
-                a: aw.as_ref(),
-                b: bw.as_ref(),
-                c: cw.as_ref(),
-                d: dw.as_ref(),
-            };
+            let w = weight(&aw, &bw, &cw, &dw);
             let (t, z) = real_schur(a.as_ref(), Par::Seq).unwrap();
             let bh = z.transpose() * &b;
-            let sd = side(
+            let sd = side_factors(
                 t.as_ref(),
                 bh.as_ref(),
                 Some(w),
@@ -653,12 +878,7 @@ mod tests {
         let b = sample(n, m, 12);
         let aw = stable(nw, 13, false);
         let (bw, cw, dw) = (sample(nw, 2, 14), sample(m, nw, 15), sample(m, 2, 16));
-        let w = Weight {
-            a: aw.as_ref(),
-            b: bw.as_ref(),
-            c: cw.as_ref(),
-            d: dw.as_ref(),
-        };
+        let w = weight(&aw, &bw, &cw, &dw);
         let (t, z) = real_schur(a.as_ref(), Par::Seq).unwrap();
         let bh = z.transpose() * &b;
         let (p22, p12) = coupling(t.as_ref(), bh.as_ref(), w, false, Par::Seq).unwrap();
@@ -707,12 +927,7 @@ mod tests {
         let (b, c, d) = (sample(4, 1, 2), sample(1, 4, 3), Mat::<f64>::zeros(1, 1));
         let aw = Mat::from_fn(1, 1, |_, _| 1.0);
         let one = Mat::from_fn(1, 1, |_, _| 1.0);
-        let w = Weight {
-            a: aw.as_ref(),
-            b: one.as_ref(),
-            c: one.as_ref(),
-            d: one.as_ref(),
-        };
+        let w = weight(&aw, &one, &one, &one);
         let r = weighted_balancer(
             a.as_ref(),
             b.as_ref(),
