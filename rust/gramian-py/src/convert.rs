@@ -1,6 +1,7 @@
 //! numpy ⇄ faer conversion: zero-copy views of input arrays, owned C-ordered outputs.
 
 use faer::{Mat, MatRef};
+use gramian_core::systems::interconnect::System;
 use numpy::ndarray::Array2;
 use numpy::{
     Element, IntoPyArray, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods,
@@ -42,3 +43,29 @@ pub fn to_numpy<'py, T: Element + Copy>(py: Python<'py>, m: &Mat<T>) -> Bound<'p
 /// The core's thread policy (sequential below an order), re-exported for the
 /// wrappers: see `gramian_core::linalg::threads`.
 pub use gramian_core::linalg::threads::parallelism;
+
+/// A system `(A, B, C, D)` as it comes from Python: four float64 arrays.
+pub(crate) type SystemPy<'py> = (
+    PyReadonlyArray2<'py, f64>,
+    PyReadonlyArray2<'py, f64>,
+    PyReadonlyArray2<'py, f64>,
+    PyReadonlyArray2<'py, f64>,
+);
+
+/// Zero-copy views of a system tuple (unchecked shapes); a nonempty `name`
+/// prefixes the matrices in errors (`name.A`).
+pub(crate) fn system_view<'a>(s: &'a SystemPy<'_>, name: &str) -> PyResult<System<'a>> {
+    let label = |m: &str| {
+        if name.is_empty() {
+            m.to_string()
+        } else {
+            format!("{name}.{m}")
+        }
+    };
+    Ok(System {
+        a: view(&s.0, &label("A"))?,
+        b: view(&s.1, &label("B"))?,
+        c: view(&s.2, &label("C"))?,
+        d: view(&s.3, &label("D"))?,
+    })
+}

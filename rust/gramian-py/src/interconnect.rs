@@ -2,43 +2,24 @@
 //! (`gramian_core::systems::interconnect`). Each system comes as a tuple
 //! `(A, B, C, D)` of float64 arrays and each result goes back as one.
 
-use crate::convert::{to_numpy, view};
+use crate::convert::{system_view, to_numpy, SystemPy};
 use crate::errors::run;
-use faer::MatRef;
 use gramian_core::systems::bilinear::Realization;
 use gramian_core::systems::interconnect::{self, Feedback, Rolloff, System};
-use numpy::{PyArray2, PyReadonlyArray2};
+use numpy::PyArray2;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 type Arr<'py> = Bound<'py, PyArray2<f64>>;
-type SysIn<'py> = (
-    PyReadonlyArray2<'py, f64>,
-    PyReadonlyArray2<'py, f64>,
-    PyReadonlyArray2<'py, f64>,
-    PyReadonlyArray2<'py, f64>,
-);
 type SysOut<'py> = (Arr<'py>, Arr<'py>, Arr<'py>, Arr<'py>);
-type Views<'a> = (
-    MatRef<'a, f64>,
-    MatRef<'a, f64>,
-    MatRef<'a, f64>,
-    MatRef<'a, f64>,
-);
-
 /// Zero-copy views of a system tuple.
-fn views<'a>(s: &'a SysIn<'_>) -> PyResult<Views<'a>> {
-    Ok((
-        view(&s.0, "A")?,
-        view(&s.1, "B")?,
-        view(&s.2, "C")?,
-        view(&s.3, "D")?,
-    ))
+fn views<'a>(s: &'a SystemPy<'_>) -> PyResult<System<'a>> {
+    system_view(s, "")
 }
 
 /// The core's checked [`System`] of views (`what` names it in errors).
-fn checked<'a>(v: Views<'a>, what: &str) -> gramian_core::Result<System<'a>> {
-    System::new(v.0, v.1, v.2, v.3, what)
+fn checked<'a>(v: System<'a>, what: &str) -> gramian_core::Result<System<'a>> {
+    System::new(v.a, v.b, v.c, v.d, what)
 }
 
 fn out<'py>(py: Python<'py>, r: &Realization) -> SysOut<'py> {
@@ -55,8 +36,8 @@ fn out<'py>(py: Python<'py>, r: &Realization) -> SysOut<'py> {
 fn connect<'py>(
     py: Python<'py>,
     kind: &str,
-    g1: SysIn<'py>,
-    g2: SysIn<'py>,
+    g1: SystemPy<'py>,
+    g2: SystemPy<'py>,
 ) -> PyResult<SysOut<'py>> {
     let (v1, v2) = (views(&g1)?, views(&g2)?);
     let f = match kind {
@@ -77,8 +58,8 @@ fn connect<'py>(
 #[pyfunction]
 fn feedback<'py>(
     py: Python<'py>,
-    g1: SysIn<'py>,
-    g2: SysIn<'py>,
+    g1: SystemPy<'py>,
+    g2: SystemPy<'py>,
     sign: i32,
 ) -> PyResult<SysOut<'py>> {
     let sign = match sign {
@@ -101,8 +82,8 @@ fn feedback<'py>(
 #[pyfunction]
 fn closed_loop_weighting<'py>(
     py: Python<'py>,
-    plant: SysIn<'py>,
-    controller: SysIn<'py>,
+    plant: SystemPy<'py>,
+    controller: SystemPy<'py>,
 ) -> PyResult<SysOut<'py>> {
     let (vg, vk) = (views(&plant)?, views(&controller)?);
     let r = run(py, || {
@@ -113,7 +94,7 @@ fn closed_loop_weighting<'py>(
 
 /// `G⁻¹` of a square system with invertible D.
 #[pyfunction]
-fn inverse<'py>(py: Python<'py>, g: SysIn<'py>) -> PyResult<SysOut<'py>> {
+fn inverse<'py>(py: Python<'py>, g: SystemPy<'py>) -> PyResult<SysOut<'py>> {
     let v = views(&g)?;
     let r = run(py, || interconnect::inverse(checked(v, "sys")?))?;
     Ok(out(py, &r))
@@ -124,8 +105,8 @@ fn inverse<'py>(py: Python<'py>, g: SysIn<'py>) -> PyResult<SysOut<'py>> {
 #[pyfunction]
 fn inverse_product<'py>(
     py: Python<'py>,
-    g: SysIn<'py>,
-    h: SysIn<'py>,
+    g: SystemPy<'py>,
+    h: SystemPy<'py>,
     side: &str,
     alpha: f64,
     beta: f64,

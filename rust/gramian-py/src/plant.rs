@@ -2,9 +2,8 @@
 //! (`gramian_core::mor::plant`): the projection `U ↦ G_sr` and the weighted
 //! Gramian `f(U)` of the cascade with the stable spectral factor of the weighting.
 
-use crate::convert::{parallelism, to_numpy, view};
+use crate::convert::{parallelism, system_view, to_numpy, view, SystemPy};
 use crate::errors::run;
-use crate::weighted::{weight_view, WeightPy};
 use gramian_core::mor::plant::{self, Uncertainty};
 use numpy::{PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
@@ -31,12 +30,12 @@ fn plant_weighted_gramian<'py>(
     f: In<'py>,
     g: In<'py>,
     h: In<'py>,
-    w: WeightPy<'py>,
+    w: SystemPy<'py>,
     uncertainty: &str,
 ) -> PyResult<Arr<'py>> {
     let which = side(uncertainty)?;
     let (vf, vg, vh) = (view(&f, "F")?, view(&g, "G")?, view(&h, "H")?);
-    let vw = weight_view(&w, "the weighting")?;
+    let vw = system_view(&w, "the weighting")?;
     let par = parallelism(vf.nrows() + vw.a.nrows());
     let u = run(py, || plant::weighted_gramian(vf, vg, vh, vw, which, par))?;
     Ok(to_numpy(py, &u))

@@ -1,31 +1,14 @@
 //! `#[pyfunction]` wrapper of the frequency-weighted Gramians (core `mor::weighted`).
 
 use crate::balance::PyBalancer;
-use crate::convert::{parallelism, to_numpy, view};
+use crate::convert::{parallelism, system_view, to_numpy, view, SystemPy};
 use crate::errors::run;
-use gramian_core::mor::weighted::{self, Variant, Weight};
+use gramian_core::mor::weighted::{self, Variant};
 use numpy::{PyArray2, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 type Arr<'py> = Bound<'py, PyArray2<f64>>;
-/// A weight `(A, B, C, D)` as it comes from Python.
-pub(crate) type WeightPy<'py> = (
-    PyReadonlyArray2<'py, f64>,
-    PyReadonlyArray2<'py, f64>,
-    PyReadonlyArray2<'py, f64>,
-    PyReadonlyArray2<'py, f64>,
-);
-
-/// Zero-copy views of a weight tuple (`name` prefixes the matrices in errors).
-pub(crate) fn weight_view<'a>(w: &'a WeightPy<'_>, name: &str) -> PyResult<Weight<'a>> {
-    Ok(Weight {
-        a: view(&w.0, &format!("{name}.A"))?,
-        b: view(&w.1, &format!("{name}.B"))?,
-        c: view(&w.2, &format!("{name}.C"))?,
-        d: view(&w.3, &format!("{name}.D"))?,
-    })
-}
 
 /// `(Balancer, K, L, (λ_min(X)/|λ|_max, λ_min(Y)/|λ|_max))`: square-root balancing
 /// data of `(A, B, C, D)` with the frequency-weighted Gramians of `variant`
@@ -40,8 +23,8 @@ fn weighted_balancer<'py>(
     c: PyReadonlyArray2<'py, f64>,
     d: PyReadonlyArray2<'py, f64>,
     discrete: bool,
-    input_weight: Option<WeightPy<'py>>,
-    output_weight: Option<WeightPy<'py>>,
+    input_weight: Option<SystemPy<'py>>,
+    output_weight: Option<SystemPy<'py>>,
     variant: &str,
 ) -> PyResult<(PyBalancer, Option<Arr<'py>>, Option<Arr<'py>>, (f64, f64))> {
     let variant = match variant {
@@ -62,11 +45,11 @@ fn weighted_balancer<'py>(
     );
     let wi = input_weight
         .as_ref()
-        .map(|w| weight_view(w, "input_weight"))
+        .map(|w| system_view(w, "input_weight"))
         .transpose()?;
     let wo = output_weight
         .as_ref()
-        .map(|w| weight_view(w, "output_weight"))
+        .map(|w| system_view(w, "output_weight"))
         .transpose()?;
     let out = run(py, || {
         weighted::weighted_balancer(
