@@ -51,8 +51,12 @@ KNOWN_STATE_SCALING_SPREAD = 1e3  # lifted when the reductions equilibrate, issu
 #: Raised to 1e150 with the complex Schur protection (issue 9); lowered to 1e120 after
 #: the 10⁴-example run: a complex 8×8 discrete Lyapunov (Stein) equation with entries of
 #: `a` ≈ 1e133 and `q` ≈ 1e7 returns X = 0 (the solution is ≈ 1e-259, representable;
-#: scipy's residual is smaller). Open (issue 9): the complex Stein path at ‖a‖ > 1e125.
-KNOWN_COMPLEX_SCALE_LIMIT = 1e120
+#: scipy's residual is smaller). Cause: the complex division of the Stein leaf kernel
+#: (num_complex's `/`) formed |1 − λ conj(μ)|², which overflows once |λ μ| > 1e154
+#: (quotient 0; NaN at 1e150). Fixed by Smith's division (issue 9, helper C): now
+#: KNOWN_SCALE_LIMIT, as for real data (the 1e300 of test_schur's complex output trips
+#: the harness's safe_norm, whose complex division by a subnormal maximum overflows).
+KNOWN_COMPLEX_SCALE_LIMIT = 1e150
 #: Scale of the Riccati data (A's time scale, B, and C with Q = CᵀC): at B ~ 1e75,
 #: C ~ 1e37 solve_discrete_are refuses ("the stable subspace basis U₁ is singular")
 #: a problem scipy solves; with a cross term S and C ~ 1e9 (‖Q‖ ~ 1e18)

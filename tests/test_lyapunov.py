@@ -227,3 +227,36 @@ def test_well_conditioned_solves_are_silent(rng):
         linalg.solve_continuous_lyapunov(a, q @ q.T)
         linalg.solve_continuous_lyapunov(a + 0.5j * random_matrix(rng, 40), q)
         linalg.solve_discrete_lyapunov(a / (2 * np.linalg.norm(a, 2)), q)
+
+
+@pytest.mark.parametrize(
+    "n, sa, sq, hermitian",
+    [
+        (8, 1e133, 1e7, True),  # the campaign's case: X ≈ 1e-259 was returned as 0
+        (8, 1e89, 1e6, True),
+        (2, 1e150, 1e95, True),  # was all-NaN
+        (8, 1e150, 1e150, False),  # general Q: the non-Hermitian Stein kernel
+        (40, 1e140, 1.0, True),  # above the recursive solver's leaf size
+        (6, 1e-150, 1e-150, False),
+    ],
+)
+def test_discrete_complex_at_extreme_scales(n, sa, sq, hermitian):
+    """Complex Stein equations with ‖A‖ far from 1 (issue 9). X ≈ Q / ‖A‖² is tiny but
+    representable; the leaf kernel's complex division formed |1 − λ conj(μ)|², which
+    overflows once |λ μ| passes 1e154 (quotient 0, or NaN). Checked against scipy's
+    Kronecker solve (n ≤ 10) or the residual, in units of the solution's size."""
+    rng = np.random.default_rng(n + abs(int(np.log10(sa))))
+    a = (rng.standard_normal((n, n)) + 1j * rng.standard_normal((n, n))) * sa
+    q0 = rng.standard_normal((n, n)) + (0 if hermitian else 1j * rng.standard_normal((n, n)))
+    q = (q0 + q0.conj().T if hermitian else q0) * sq
+    x = linalg.solve_discrete_lyapunov(a, q)
+    unit = sq / max(1.0, sa) ** 2  # the size of X
+    assert np.isfinite(x).all() and np.abs(x).max() > 1e-3 * unit
+    # residual in units of ‖Q‖ (A X Aᴴ and Q are the two large terms)
+    r = (a @ (x / unit)) @ a.conj().T * unit - x + q
+    assert np.linalg.norm(r / sq) <= 1e-12 * np.linalg.norm(q / sq) * n
+    if n <= 10:
+        ref = sl.solve_discrete_lyapunov(a, q)  # direct (Kronecker) method
+        assert rel(x / unit, ref / unit) < 1e-10
+    if hermitian:
+        assert np.array_equal(x, x.conj().T)

@@ -18,9 +18,9 @@
 //! | [`discrete_step`] | Hewer 1971; `SG02CD` (`dico = 'D'`) |
 
 use super::scaling::balance_nonnegative;
-use super::standard::{factor_checked, solve_et, symmetrize, times_einv};
+use super::standard::{solve_et, symmetrize, times_einv};
 use super::Problem;
-use crate::error::Result;
+use crate::error::{GramianError, Result};
 use crate::linalg::lyapunov::{solve_continuous_lyapunov_real, solve_discrete_lyapunov_real};
 use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::{PartialPivLu, Solve};
@@ -88,7 +88,18 @@ pub(crate) fn continuous_residual(
 }
 
 /// Discrete residual `Aᵀ X A − Eᵀ X E − (Aᵀ X B + S)(R + Bᵀ X B)⁻¹(Bᵀ X A + Sᵀ) + Q`.
-/// Fails when `R + Bᵀ X B` is singular.
+/// Fails when `R + Bᵀ X B` is exactly singular or the gain overflows.
+///
+/// `W = R + Bᵀ X B` is not refused for a small condition estimate: it is
+/// ill-conditioned whenever `Bᵀ X B` dominates `R` in some directions only (more
+/// inputs than states, where `Bᵀ X B` has rank ≤ n, or a large `B`: at n = 1,
+/// m = 4, ‖B‖ = 1e7 its rcond is 3e-16 for a solution X = 2 that scipy and we
+/// compute to full accuracy), yet the gain `K = W⁻¹ (Bᵀ X A + Sᵀ)` enters the
+/// equation and the closed loop only through `B K` and `(Aᵀ X B + S) K`, which a
+/// backward-stable LU solve gives to working accuracy relative to `‖B‖ ‖K‖`:
+/// its error `W⁻¹ δW K` is damped by `B W⁻¹` in exactly the directions where `W`
+/// is large. Whether `X` holds is decided by the residual and the closed-loop
+/// eigenvalues ([`super::stability`]), not by the conditioning of `W`.
 pub(crate) fn discrete_residual(p: &Problem<'_>, x: MatRef<'_, f64>, par: Par) -> Result<Residual> {
     let xa = product(x, p.a, par);
     let atxa = product(p.a.transpose(), xa.as_ref(), par);
@@ -103,8 +114,16 @@ pub(crate) fn discrete_residual(p: &Problem<'_>, x: MatRef<'_, f64>, par: Par) -
     if let Some(s) = p.s {
         nmat += s.transpose();
     }
-    let w_lu = factor_checked(w.as_ref(), "R + Bᵀ X B")?;
+    let w_lu = w.partial_piv_lu();
     let k = w_lu.solve(&nmat);
+    let finite = (0..k.ncols()).all(|j| (0..k.nrows()).all(|i| k[(i, j)].is_finite()));
+    if !finite {
+        return Err(GramianError::Singular(format!(
+            "R + Bᵀ X B is singular at the computed X (the gain (R + Bᵀ X B)⁻¹ (Bᵀ X A + Sᵀ) is \
+             not finite); {}",
+            super::stability::ADVICE
+        )));
+    }
     let quad = product(nmat.transpose(), k.as_ref(), par);
     let mut f = &atxa - &etxe - &quad + p.q;
     symmetrize(&mut f);

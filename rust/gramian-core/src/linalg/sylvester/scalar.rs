@@ -34,6 +34,9 @@ pub(crate) trait Scalar:
     fn modulus(self) -> f64;
     /// False for NaN or infinite parts.
     fn finite(self) -> bool;
+    /// `self / d` for `d ≠ 0` without forming `|d|²` (Smith's algorithm for `c64`),
+    /// so that it neither overflows nor underflows when the quotient does not.
+    fn quotient(self, d: Self) -> Self;
     /// `is_start[k]` is true when a diagonal block of `t` begins at row `k`;
     /// `None` when `t` is not (quasi-)upper-triangular.
     fn block_starts(t: MatRef<'_, Self>) -> Option<Vec<bool>>;
@@ -55,6 +58,9 @@ impl Scalar for f64 {
     }
     fn finite(self) -> bool {
         self.is_finite()
+    }
+    fn quotient(self, d: Self) -> Self {
+        self / d
     }
     fn block_starts(t: MatRef<'_, f64>) -> Option<Vec<bool>> {
         if !blocks::is_quasi_triangular(t) {
@@ -86,6 +92,20 @@ impl Scalar for c64 {
     }
     fn finite(self) -> bool {
         self.re.is_finite() && self.im.is_finite()
+    }
+    fn quotient(self, d: Self) -> Self {
+        // `Complex`'s `/` divides by `|d|²`, which overflows for |d| > 1e154 (a
+        // quotient 0) and underflows for |d| < 1e-154; Smith (1962) divides by the
+        // larger part of `d` first.
+        if d.re.abs() >= d.im.abs() {
+            let r = d.im / d.re;
+            let den = d.re + d.im * r;
+            c64::new((self.re + self.im * r) / den, (self.im - self.re * r) / den)
+        } else {
+            let r = d.re / d.im;
+            let den = d.re * r + d.im;
+            c64::new((self.re * r + self.im) / den, (self.im * r - self.re) / den)
+        }
     }
     fn block_starts(t: MatRef<'_, c64>) -> Option<Vec<bool>> {
         let n = t.nrows();

@@ -77,7 +77,7 @@ fn solve_fixed<S: Scalar, const N: usize>(k: &mut [[S; 4]; 4], rhs: &mut [S; 4])
         }
         k.swap(p, piv);
         rhs.swap(p, piv);
-        let inv = S::real(1.0) / k[p][p];
+        let inv = S::real(1.0).quotient(k[p][p]);
         let (top, below) = k.split_at_mut(p + 1);
         let pivot_row = &top[p];
         for (i, row) in below.iter_mut().enumerate().take(N - p - 1) {
@@ -94,7 +94,7 @@ fn solve_fixed<S: Scalar, const N: usize>(k: &mut [[S; 4]; 4], rhs: &mut [S; 4])
         for (kpj, &xj) in k[p].iter().zip(rhs.iter()).take(N).skip(p + 1) {
             v -= *kpj * xj;
         }
-        rhs[p] = v / k[p][p];
+        rhs[p] = v.quotient(k[p][p]);
     }
     Ok(())
 }
