@@ -63,7 +63,19 @@ KNOWN_COMPLEX_SCALE_LIMIT = 1e150
 #: solve_continuous_are returns an X whose closed loop has an eigenvalue at
 #: Re λ ≈ +4.6e20 without SingularEquationError; solve_discrete_are with E, S and
 #: C ~ 1e7 likewise (issue 9, Riccati scaling and the stabilization check, helper C).
-KNOWN_ARE_SCALE_LIMIT = 1e3  # lifted when the Riccati solvers scale, issue 9
+#: Fixed: the B ~ 1e75 / C ~ 1e37 refusal came from the rcond test of R + BᵀXB in the
+#: residual (no longer a refusal; test_riccati.py), the two non-stabilizing cases are
+#: now SingularEquationError (scipy fails on both). Still open, so the limit stays: a
+#: DARE whose gain ‖B‖‖C‖/‖R‖^½ passes about 1e8 (‖G‖‖Q‖ ≳ 1e16) is refused
+#: ("the symplectic pencil has 8 stable eigenvalues instead of 9", or "U₁ singular")
+#: although scipy's QZ solves it: the Cayley matrix (L + M)⁻¹(L − M) of the pencil has
+#: a norm of about ‖G‖‖Q‖, so its computed eigenvalues near ±1 are off by O(1). E.g.
+#: build_are(build_case(seed=4294967295, n=9, m=1, p=4, kind='unstable', discrete=True,
+#: exp_b=4, exp_c=4), seed=345, r_exp=1, use_e=False, use_s=True, discrete=True); in a
+#: 1500-problem stress (R = rrᵀ + 10^k I, Q = CᵀC, ‖B‖, ‖C‖ = 10^(−7…7)) 12 of 16 such
+#: refusals remain with the doubling fallback (riccati/doubling.rs), none at gain
+#: ≤ 1e8. The CARE passes the campaign at 1e150 (1000 examples).
+KNOWN_ARE_SCALE_LIMIT = 1e3  # lifted when the DARE's pencil is handled by QZ, issue 9
 #: hinf_norm of a system with no inputs or no outputs panics (InternalError;
 #: issue 9, helper A): the campaign gives hinf_norm m, p ≥ this.
 #: Now 0: m = 0 / p = 0 give the documented norm 0 (issue 9).
@@ -86,7 +98,11 @@ KNOWN_GAIN_LIMIT = 1e300  # lifted when the reductions scale B and C, issue 9
 #: BᵀXB) and a large B refuses with "R + Bᵀ X B is singular or too ill-conditioned"
 #: (rcond 1e-16) where scipy's solution is accurate and stabilizing
 #: (issue 9, Riccati, helper C). For m > n the campaign keeps ‖B‖ below this.
-KNOWN_DARE_WIDE_B_LIMIT = 1e3  # lifted when the DARE no longer inverts R + BᵀXB, issue 9
+#: Fixed (no rcond refusal of R + BᵀXB; test_dare_wide_b_closed_form): passes the
+#: campaign at 1e50 with KNOWN_ARE_SCALE_LIMIT = 1e150. Not raised further than
+#: 1e7: above ‖B‖²‖X‖/‖R‖ ≈ 1e16 the campaign's own check (np.linalg.solve of
+#: R + BᵀXB) raises "Singular matrix", and the large-gain DARE refusals above apply.
+KNOWN_DARE_WIDE_B_LIMIT = 1e7  # the campaign's check needs R + BᵀXB solvable, issue 9
 #: Largest generated order; the full range of the issue is 0…40.
 MAX_N = 40
 

@@ -318,6 +318,57 @@ def test_dare_ill_conditioned_r_is_solved_not_refused():
     assert rel(x, ref) < 1e-3
 
 
+def test_dare_wide_b_closed_form():
+    """n = 1, m = 4, ‖B‖ ≈ 1e7 (issue 9): R + Bᵀ X B = I + X b bᵀ has rcond 3e-16, and
+    it used to be refused as singular, but the gain it defines is well determined.
+    Scalar closed form with β = bᵀ R⁻¹ b: β x² + (1 − a² − q β) x − q = 0."""
+    from strategies import build_case
+
+    c = build_case(seed=237129307, n=1, m=4, p=1, kind="unstable", discrete=True, exp_b=7, order="F")
+    a, b, q, r = c.A, c.B, c.C.T @ c.C, np.eye(4)
+    x = linalg.solve_discrete_are(a, b, q, r)
+    a0, q0, beta = a[0, 0], q[0, 0], float((b @ b.T)[0, 0])
+    p = a0**2 - 1 + q0 * beta
+    exact = (p + np.sqrt(p**2 + 4 * beta * q0)) / (2 * beta)
+    assert x[0, 0] == pytest.approx(exact, rel=1e-13)
+    assert x[0, 0] == pytest.approx(sl.solve_discrete_are(a, b, q, r)[0, 0], rel=1e-12)
+
+
+def test_dare_large_b_and_c_is_solved_not_refused():
+    """B ≈ 1e75, C ≈ 1e37 (issue 9): refused as "R + Bᵀ X B is singular" (rcond 3.5e-17)
+    where scipy's X is accurate and stabilizing. The closed loop (I + G X)⁻¹ A,
+    G = B R⁻¹ Bᵀ, is formed independently of the gain the solver uses."""
+    from strategies import build_case
+
+    c = build_case(seed=55199, n=3, m=3, p=4, kind="unstable", discrete=True, with_d=True,
+                   exp_b=75, exp_c=37, order="F")
+    a, b, q, r = c.A, c.B, c.C.T @ c.C, np.eye(3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", LinAlgWarning)  # ‖X‖ ≈ 4e74: U₁ badly scaled
+        x = linalg.solve_discrete_are(a, b, q, r)
+    ref = sl.solve_discrete_are(a, b, q, r)
+    assert rel(x, ref) < 1e-10
+    g = b @ b.T
+    loop = np.linalg.solve(np.eye(3) + g @ x, a)
+    assert np.abs(np.linalg.eigvals(loop)).max() < 1e-6  # nearly deadbeat: B is huge
+
+
+def test_dare_with_e_ill_conditioned_r_plus_btxb():
+    """The last "R + Bᵀ X B is singular" row of the campaign (rcond 5.5e-15, with E)."""
+    from strategies import build_case
+    from test_campaign import build_are
+
+    c = build_case(seed=155737354, n=5, m=4, p=2, kind="on_axis", discrete=True,
+                   structure="unobservable", with_d=True, exp_b=3, exp_c=3, time_exp=2,
+                   order="strided")
+    a, b, q, r, e, _ = build_are(c, seed=646, r_exp=-2, use_e=True, use_s=False, discrete=True)
+    x = linalg.solve_discrete_are(a, b, q, r, e=e)
+    ref = sl.solve_discrete_are(a, b, q, r, e=e)
+    assert rel(x, ref) < 1e-8
+    k = np.linalg.solve(r + b.T @ x @ b, b.T @ x @ a)
+    assert np.abs(sl.eigvals(a - b @ k, e)).max() < 1 - 1e-6
+
+
 def test_dare_empty():
     x = linalg.solve_discrete_are(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((0, 0)), np.eye(1))
     assert x.shape == (0, 0)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -290,3 +291,45 @@ def test_example_script_runs(tmp_path):
                          cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr
     assert (tmp_path / "one_link_arm.png").exists()
+
+
+@pytest.mark.parametrize("order", [2, 5, 10])
+def test_default_shift_on_21_state_chain_meets_its_bound(order):
+    """21-state integrator chain, H(s) = 1/s²¹ (analytic): on the line Re s = a of the
+    default shift, |H − H_r| stays below the shifted bound 2 Σ tail (dense grid,
+    H exact, H_r by numpy)."""
+    n = 21
+    chain = gramian.StateSpace(np.diag(np.ones(n - 1), 1), np.eye(n)[:, [-1]], np.eye(n)[[0], :])
+    red = gramian.shifted_bt(chain, order)
+    a, bound = red.info["shift"], red.info["shifted_error_bound"]
+    assert a == gramian.shifted.default_shift(chain) == pytest.approx(0.01 * np.sqrt(n - 1))
+    assert np.linalg.eigvals(red.sys.A).real.max() < a  # Theorem 2: stable after the shift
+    om = np.concatenate([-np.logspace(-4, 3, 3000)[::-1], [0.0], np.logspace(-4, 3, 3000)])
+    s = a + 1j * om
+    ar, br, cr = red.sys.A, red.sys.B, red.sys.C
+    hr = np.array([(cr @ np.linalg.solve(x * np.eye(order) - ar, br))[0, 0] for x in s])
+    err = np.abs(1.0 / s**n - hr)
+    assert err.max() <= bound * (1 + 1e-9)
+    assert err.max() >= 0.2 * bound  # and the bound is not vacuous
+
+
+def test_default_shift_grows_when_the_shifted_poles_cross_the_axis():
+    """Issue 9 campaign case: a 21-state integrator chain in random coordinates. Its
+    poles (all 0) are computed on a circle of radius ≈ 0.18 = (ε ν)^(1/21); the
+    default shift (max Re λ + 1 % of the pole modulus) exceeded every computed pole of
+    A, but the balancing computed a pole of A − aI at +0.011 (UnstableSystemError).
+    The distance of the shift is now doubled until the shifted system is stable."""
+    from strategies import build_case
+
+    c = build_case(seed=592, n=21, m=4, p=3, kind="integrator", discrete=False, spread=0.542,
+                   order="strided")
+    sys_ = gramian.StateSpace(c.A, c.B, c.C, c.D)
+    with warnings.catch_warnings():
+        # the computed poles have Re λ up to 0.19 > the margin: warned as unstable
+        warnings.simplefilter("ignore", RuntimeWarning)
+        red = gramian.shifted_bt(sys_, 5)
+    a = red.info["shift"]
+    assert a >= gramian.shifted.default_shift(sys_)
+    assert a > np.linalg.eigvals(c.A).real.max()
+    assert np.linalg.eigvals(red.sys.A).real.max() < a  # Theorem 2
+    assert red.order == 5 and np.isfinite(red.info["shifted_error_bound"])

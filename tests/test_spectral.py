@@ -71,3 +71,46 @@ def test_bad_input():
         gramian.stable_spectral_factor(w, side="left")
     with pytest.raises(ValueError, match="continuous"):
         gramian.stable_spectral_factor(StateSpace([[0.5]], [[1.0]], [[1.0]], dt=1.0))
+
+
+def _numpy_response(a, b, c, d, w=W):
+    """C (jωI − A)⁻¹ B + D with numpy (independent of gramian's freqresp)."""
+    n = a.shape[0]
+    return np.array([c @ np.linalg.solve(1j * x * np.eye(n) - a, b) + d for x in w])
+
+
+def test_uncontrollable_unstable_pole_is_a_clear_error():
+    """Issue 9: an unstable pole of A that B cannot reach (here λ = 1) cannot be
+    reflected by the factor's feedback: the CARE AᵀP + PA − PBBᵀP = 0 has no
+    stabilizing solution. Once W₋ silently kept the pole; now a SingularEquationError
+    says why, and the minimal realization it recommends factors correctly."""
+    a = np.diag([1.0, 2.0, -1.0])
+    b = np.array([[0.0], [1.0], [1.0]])  # mode λ = 1 uncontrollable
+    c = np.array([[1.0, 1.0, 1.0]])
+    d = np.array([[0.5]])
+    with pytest.raises(gramian.exceptions.SingularEquationError, match="not controllable from B"):
+        gramian.stable_spectral_factor(StateSpace(a, b, c, d), side="input")
+    # the dual: λ = 1 unobservable from C
+    with pytest.raises(gramian.exceptions.SingularEquationError, match="not observable from C"):
+        gramian.stable_spectral_factor(StateSpace(a.T, c.T, b.T, d), side="output")
+    # the minimal realization (λ = 1 removed) has the same W(s) and factors:
+    # W(s) = 1/(s − 2) + 1/(s + 1) + 1/2; W₋ has the poles −2, −1
+    am, bm, cm = np.diag([2.0, -1.0]), np.array([[1.0], [1.0]]), np.array([[1.0, 1.0]])
+    g = _numpy_response(a, b, c, d)
+    assert rel(_numpy_response(am, bm, cm, d), g) < 1e-14
+    wm, _ = gramian.stable_spectral_factor(StateSpace(am, bm, cm, d), side="input")
+    assert np.allclose(np.sort(np.linalg.eigvals(wm.A).real), [-2.0, -1.0], rtol=1e-12)
+    gm = _numpy_response(wm.A, wm.B, wm.C, wm.D)
+    assert rel(np.abs(gm), np.abs(g)) < 1e-12  # SISO: |W₋(jω)| = |W(jω)|
+
+
+def test_uncontrollable_stable_pole_is_kept():
+    """A stable pole that B cannot reach is no obstacle (P vanishes on it)."""
+    a = np.diag([2.0, -3.0])
+    b = np.array([[1.0], [0.0]])  # λ = −3 uncontrollable, stable
+    c = np.array([[1.0, 1.0]])
+    w = StateSpace(a, b, c, [[0.2]])
+    wm, _ = gramian.stable_spectral_factor(w, side="input")
+    assert np.allclose(np.sort(np.linalg.eigvals(wm.A).real), [-3.0, -2.0], rtol=1e-12)
+    g, gm = _numpy_response(a, b, c, w.D), _numpy_response(wm.A, wm.B, wm.C, wm.D)
+    assert rel(np.abs(gm), np.abs(g)) < 1e-12

@@ -14,6 +14,7 @@ import warnings
 
 import numpy as np
 
+from .exceptions import UnstableSystemError
 from .reduction import Reduction, balanced_truncation
 from .systems import StateSpace, as_statespace
 from .unstable import DEFAULT_MARGIN, stability_scale
@@ -22,6 +23,9 @@ __all__ = ["shifted_bt", "default_shift"]
 
 #: The default shift is this fraction of the smallest nonzero pole modulus.
 SHIFT_FRACTION = 0.01
+#: With the default shift, the distance a − max(0, max Re λ) is doubled up to this
+#: many times while the shifted system is judged unstable (see :func:`shifted_bt`).
+SHIFT_RETRIES = 6
 
 _DISCRETE = (
     "shifted_bt is for continuous-time systems (paper 000 covers only those); "
@@ -58,6 +62,24 @@ def _shift_from(poles: np.ndarray, scale: float) -> float:
     return float(max(0.0, poles.real.max()) + SHIFT_FRACTION * omega0)
 
 
+def _shifted_reduction(s, order, tol, equilibrate, a, retry, max_re):
+    """Balanced truncation of ``H(s + a)``; with ``retry`` (the default shift) the
+    distance of ``a`` from ``max(0, max Re λ)`` is doubled while the shifted
+    system's computed poles are not stable. Returns ``(reduction, a)``."""
+    base = max(0.0, max_re) if np.isfinite(max_re) else 0.0
+    for attempt in range(SHIFT_RETRIES + 1):
+        shifted = StateSpace(s.A - a * np.eye(s.n), s.B, s.C, s.D)
+        try:
+            red = balanced_truncation(shifted, order, tol=tol, method="sqrt", equilibrate=equilibrate)
+        except UnstableSystemError:
+            if not retry or attempt == SHIFT_RETRIES or not a > base:
+                raise
+            a = base + 2.0 * (a - base)
+            continue
+        return red, a
+    raise AssertionError("unreachable: the loop returns or raises")  # pragma: no cover
+
+
 def shifted_bt(sys, order=None, *, shift=None, tol=None, equilibrate=True) -> Reduction:
     """Balanced truncation of ``H(s + a)``, mapped back to ``H_r(s − a)`` (paper 000).
 
@@ -70,7 +92,14 @@ def shifted_bt(sys, order=None, *, shift=None, tol=None, equilibrate=True) -> Re
         Number of states to keep.
     shift : float, optional, keyword-only
         The shift ``a``; must satisfy ``a > max Re λ(A)`` (so that ``A − aI`` is
-        stable). Default :func:`default_shift`.
+        stable). Default :func:`default_shift`, enlarged when the computed poles are
+        too uncertain for it: the poles of a defective A (an integrator chain, a
+        Jordan block) are computed only to about ``(ε ν)^(1/k)`` for a k-fold
+        eigenvalue (0.18 for a 21-state chain), so the shifted system's computed
+        poles can cross the axis although ``a`` exceeds every computed pole of A.
+        Then the distance ``a − max(0, max Re λ)`` is doubled (up to
+        ``SHIFT_RETRIES`` times) until the shifted balanced truncation accepts the
+        shifted system as stable; ``info['shift']`` is the shift used.
     tol : float, optional, keyword-only
         Keep the fewest states whose bound ``2 Σ tail`` of the *shifted* pair is
         ≤ `tol`.
@@ -133,8 +162,7 @@ def shifted_bt(sys, order=None, *, shift=None, tol=None, equilibrate=True) -> Re
         )
         info_warnings.append(msg)
         warnings.warn(msg, RuntimeWarning, stacklevel=2)
-    shifted = StateSpace(s.A - a * np.eye(s.n), s.B, s.C, s.D)
-    red = balanced_truncation(shifted, order, tol=tol, method="sqrt", equilibrate=equilibrate)
+    red, a = _shifted_reduction(s, order, tol, equilibrate, a, shift is None, max_re)
     minimal = red.info["minimal_order"] == s.n
     if not minimal:
         info_warnings.append(

@@ -14,6 +14,13 @@ depends on:
 The minimum-energy feedback reflects the unstable poles of A across the imaginary
 axis and keeps the stable ones; 𝒜 is all-pass (𝒜ᵀ(−s)𝒜(s) = I). Enns gives the
 D = 0 case; D only adds the −DK (−LD) terms. Continuous time.
+
+The Riccati equation has a stabilizing solution only when every unstable pole of A
+is controllable from B (input side; observable from C on the output side): a pole
+that B cannot move cannot be reflected by the feedback K, so W₋ is not obtained
+this way and ``SingularEquationError`` is raised. Such a pole does not appear in
+W(s) at all, so a minimal realization of W (the mode removed) has the same W Wᴴ
+and can be factored.
 """
 
 from __future__ import annotations
@@ -21,6 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import linalg
+from .exceptions import SingularEquationError
 from .systems import StateSpace, as_statespace
 
 __all__ = ["stable_spectral_factor"]
@@ -43,23 +51,46 @@ def stable_spectral_factor(sys, *, side: str = "input") -> tuple[StateSpace, Sta
     (W_minus, allpass) : (StateSpace, StateSpace)
         W₋ has the stable poles of W and the mirror images of its unstable ones.
         For a stable W, ``W₋ = W`` and ``𝒜 = I``.
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``side`` or a discrete-time system.
+    SingularEquationError
+        When the Riccati equation of the factor has no stabilizing solution: an
+        unstable (or imaginary-axis) pole of A that is not controllable from B
+        (``side='input'``) or not observable from C (``side='output'``). That pole
+        is not a pole of W(s); factor a minimal realization of W instead.
     """
     if side not in ("input", "output"):
         raise ValueError(f"side must be 'input' or 'output', got {side!r}")
     w = as_statespace(sys)
     if w.is_discrete:
         raise ValueError("stable_spectral_factor is for continuous-time systems (dt=None)")
-    n = w.n
     a, b, c, d = w.A, w.B, w.C, w.D
-    zeros = np.zeros((n, n))
     if side == "input":
-        p = linalg.solve_continuous_are(a, b, zeros, np.eye(w.m))
+        p = _factor_riccati(a, b, w.m, "controllable from B", "(A, B) is not stabilizable")
         k = b.T @ p
         w_minus = StateSpace(a - b @ k, b, c - d @ k, d)
         allpass = StateSpace(a, b, k, np.eye(w.m))
     else:
-        p = linalg.solve_continuous_are(a.T, c.T, zeros, np.eye(w.p))
+        p = _factor_riccati(a.T, c.T, w.p, "observable from C", "(C, A) is not detectable")
         ell = p @ c.T
         w_minus = StateSpace(a - ell @ c, b - ell @ d, c, d)
         allpass = StateSpace(a, ell, c, np.eye(w.p))
     return w_minus, allpass
+
+
+def _factor_riccati(a, b, m, reach, condition):
+    """Stabilizing P of AᵀP + PA − PBBᵀP = 0; SingularEquationError (worded for the
+    spectral factor, whose equation the user did not write) when there is none."""
+    n = a.shape[0]
+    try:
+        return linalg.solve_continuous_are(a, b, np.zeros((n, n)), np.eye(m))
+    except SingularEquationError as err:
+        raise SingularEquationError(
+            f"stable_spectral_factor: A has an unstable or imaginary-axis pole that is not "
+            f"{reach} (or too weakly: {condition}), so no feedback reflects it and W₋ cannot be obtained "
+            f"from the Riccati equation (it has no stabilizing solution). Such a pole is not "
+            f"a pole of W(s): factor a minimal realization of W instead. Solver: {err}"
+        ) from err

@@ -7,7 +7,8 @@
 //! nonsingular. Method: reduction to the standard triple (`standard`),
 //! symplectic scaling (`scaling`), Laub's Schur method on the Hamiltonian matrix
 //! (`continuous`) or on a Cayley transform of the symplectic pencil (`discrete`),
-//! then Newton steps on the original equation (`newton`; at least one, each
+//! (with the structure-preserving doubling of `doubling` as the fallback of the
+//! discrete one), then Newton steps on the original equation (`newton`; at least one, each
 //! kept only when it lowers the residual), then the checks that the result is
 //! a solution and is stabilizing (`stability`: closed-loop eigenvalues, not the
 //! selected ones). Complex (Hermitian) equations are solved through their real
@@ -22,12 +23,14 @@
 //! | --- | --- |
 //! | [`solve_continuous_are`] | `SB02MD` (`dico = 'C'`) + `SB02OD` generalization; `scipy.linalg.solve_continuous_are` |
 //! | [`solve_discrete_are`] | `SB02MD` (`dico = 'D'`, here without `A⁻¹`); `scipy.linalg.solve_discrete_are` |
+//! | discrete fallback (`doubling`) | SDA, Chu–Fan–Lin–Wang 2004 |
 //! | refinement | Newton–Kleinman / Hewer step (`SG02CD`-style) |
 
 mod complex;
 mod condition;
 mod continuous;
 mod discrete;
+mod doubling;
 mod newton;
 mod scaling;
 mod stability;
@@ -251,16 +254,27 @@ pub fn solve_discrete_are(p: &Problem<'_>, balanced: bool, par: Par) -> Result<A
     if n == 0 {
         return Ok(empty());
     }
-    let sub = discrete_schur(p, balanced, par)?;
     let e_lu = e_lu.as_ref();
-    let (sol, res) = refine(
-        sub,
-        |x| newton::discrete_residual(p, x, par),
-        |res| newton::discrete_step(&newton::closed_loop(p, e_lu, res, par), par),
-    )?;
-    let cl = newton::closed_loop(p, e_lu, &res, par);
-    require_solution(&sol, &cl, Time::Discrete, par)?;
-    Ok(sol)
+    let finish = |sub: Subspace| -> Result<AreSolution<f64>> {
+        let (sol, res) = refine(
+            sub,
+            |x| newton::discrete_residual(p, x, par),
+            |res| newton::discrete_step(&newton::closed_loop(p, e_lu, res, par), par),
+        )?;
+        let cl = newton::closed_loop(p, e_lu, &res, par);
+        require_solution(&sol, &cl, Time::Discrete, par)?;
+        Ok(sol)
+    };
+    match discrete_schur(p, balanced, par).and_then(finish) {
+        // The Schur method can refuse or miss a well-posed equation whose Cayley
+        // matrix is too non-normal (cheap control, see `doubling`): the doubling
+        // iteration is tried, and kept only if it passes the same checks; else the
+        // Schur method's diagnosis stands.
+        Err(GramianError::Singular(msg)) => doubling::doubling_solution(p, balanced, par)
+            .and_then(finish)
+            .map_err(|_| GramianError::Singular(msg)),
+        other => other,
+    }
 }
 
 /// Below this reciprocal condition number of `R` the discrete equation is
