@@ -72,9 +72,10 @@ KNOWN_COMPLEX_SCALE_LIMIT = 1e150
 #: a norm of about ‖G‖‖Q‖, so its computed eigenvalues near ±1 are off by O(1). E.g.
 #: build_are(build_case(seed=4294967295, n=9, m=1, p=4, kind='unstable', discrete=True,
 #: exp_b=4, exp_c=4), seed=345, r_exp=1, use_e=False, use_s=True, discrete=True); in a
-#: 1500-problem stress (R = rrᵀ + 10^k I, Q = CᵀC, ‖B‖, ‖C‖ = 10^(−7…7)) 12 of 16 such
-#: refusals remain with the doubling fallback (riccati/doubling.rs), none at gain
-#: ≤ 1e8. The CARE passes the campaign at 1e150 (1000 examples).
+#: 800-problem stress (R = rrᵀ + 10^k I, Q = CᵀC, ‖B‖, ‖C‖ = 10^(−7…7)) 7 of 16 such
+#: refusals remain with the fallbacks (the other Cayley map, then the doubling of
+#: riccati/doubling.rs), none at gain ≤ 1e8; the example above is one of them.
+#: The CARE passes the campaign at 1e150 (1000 examples).
 KNOWN_ARE_SCALE_LIMIT = 1e3  # lifted when the DARE's pencil is handled by QZ, issue 9
 #: hinf_norm of a system with no inputs or no outputs panics (InternalError;
 #: issue 9, helper A): the campaign gives hinf_norm m, p ≥ this.

@@ -672,3 +672,38 @@ def test_against_slycot(rng, discrete):
         xs = slycot.sb02md(n, a.copy(), g, q.copy(), "C")[0]
         x = check_care(a, b, q, r)
     assert rel(x, xs) < 1e-9
+
+
+def _stress_dare(trial):
+    """Problem `trial` of the issue-9 stress run of the DARE: n = 1…6, m = 1…5,
+    ‖B‖, ‖C‖ = 10^(−7…7), Q = CᵀC, R = rrᵀ + 10^k I (numpy seed 1)."""
+    rng = np.random.default_rng(1)
+    for _ in range(trial + 1):
+        rng.integers(1, 5)
+        n, m, p = int(rng.integers(1, 7)), int(rng.integers(1, 6)), int(rng.integers(1, 4))
+        kb, kc = int(rng.integers(-7, 8)), int(rng.integers(-7, 8))
+        a = rng.standard_normal((n, n)) * rng.choice([0.5, 1.0, 2.0])
+        b = rng.standard_normal((n, m)) * 10.0**kb
+        c = rng.standard_normal((p, n)) * 10.0**kc
+        rr = rng.standard_normal((m, m))
+        r = rr @ rr.T + np.eye(m) * 10.0 ** rng.integers(-3, 4)
+    return a, b, c.T @ c, r
+
+
+@pytest.mark.parametrize("trial", [86, 91])
+def test_dare_cheap_control_fallbacks(trial):
+    """Badly scaled gains, where the Cayley matrix of the pencil is so non-normal that
+    the first Schur attempt refuses: #86 (‖B‖‖C‖ ≈ 5e12, cheap control) is solved by
+    the doubling iteration (scipy's relative residual 6e-9), #91 (‖B‖ ≈ 4e-7,
+    ‖X‖ ≈ 1.6e16) by the other Cayley map (scipy's: 4e-2). Checked with numpy:
+    residual and closed-loop spectral radius."""
+    a, b, q, r = _stress_dare(trial)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", LinAlgWarning)
+        x = linalg.solve_discrete_are(a, b, q, r)
+    k = np.linalg.solve(r + b.T @ x @ b, b.T @ x @ a)
+    res = a.T @ x @ a - x - a.T @ x @ b @ k + q
+    terms = sum(np.linalg.norm(t) for t in (a.T @ x @ a, x, a.T @ x @ b @ k, q))
+    assert np.linalg.norm(res) / terms < 1e-12
+    assert np.abs(np.linalg.eigvals(a - b @ k)).max() < 0.9
+    assert np.linalg.norm(x - x.T) <= 1e-14 * np.linalg.norm(x)

@@ -25,7 +25,7 @@ pub(crate) fn schur_solution(p: &Problem<'_>, balanced: bool, par: Par) -> Resul
         (false, false) => -a[(j - n, i - n)],
     });
     drop((a, g, q));
-    let mut sub = stable_solution(h, "Hamiltonian matrix", "imaginary axis", par)?;
+    let mut sub = stable_solution(h, "Hamiltonian matrix", "imaginary axis", true, par)?;
     unscale_solution(&d, &mut sub.x);
     Ok(sub)
 }

@@ -42,30 +42,39 @@ fn pencil_sum(a: &Mat<f64>, g: &Mat<f64>, q: &Mat<f64>, sigma: f64) -> Mat<f64> 
     })
 }
 
-/// Schur-method solution of the discrete equation (before refinement).
-pub(crate) fn schur_solution(p: &Problem<'_>, balanced: bool, par: Par) -> Result<Subspace> {
+/// Schur-method solution of the discrete equation (before refinement). `flip`
+/// takes the other Cayley map than the condition rule below picks: when both
+/// `L ± M` are ill conditioned (rcond 1e-18 for a cheap-control problem with
+/// `‖Ã‖ ≈ 2e7`), their condition numbers do not tell which map is accurate, so the
+/// caller tries the second one when the first solution fails its checks; that
+/// second attempt skips the isotropy test of [`stable_solution`] (its subspace may
+/// be only roughly right, which the Newton steps repair or the checks refuse).
+pub(crate) fn schur_solution(
+    p: &Problem<'_>,
+    balanced: bool,
+    flip: bool,
+    par: Par,
+) -> Result<Subspace> {
     let std = reduce(p, par)?;
     let (a, g, q, d) = scaled(std.a, std.g, std.q, balanced);
     let plus = pencil_sum(&a, &g, &q, 1.0);
     let minus = pencil_sum(&a, &g, &q, -1.0);
     let plus_lu = plus.partial_piv_lu();
     let rc_plus = rcond_lu(plus.as_ref(), &plus_lu);
-    let c = if rc_plus >= RCOND_SWITCH {
-        plus_lu.solve(&minus)
-    } else {
+    let use_plus = rc_plus >= RCOND_SWITCH || {
         let minus_lu = minus.partial_piv_lu();
-        let rc_minus = rcond_lu(minus.as_ref(), &minus_lu);
         // Both maps ill conditioned is not proof of an eigenvalue at ±1 (a badly
         // scaled pencil shows it too): go on with the better one; the residual and
         // closed-loop checks of the caller decide whether the solution holds.
-        if rc_minus > rc_plus {
-            minus_lu.solve(&plus)
-        } else {
-            plus_lu.solve(&minus)
-        }
+        rcond_lu(minus.as_ref(), &minus_lu) <= rc_plus
+    };
+    let c = if use_plus != flip {
+        plus_lu.solve(&minus)
+    } else {
+        minus.partial_piv_lu().solve(&plus)
     };
     drop((plus, minus, a, g, q));
-    let mut sub = stable_solution(c, "symplectic pencil", "unit circle", par)?;
+    let mut sub = stable_solution(c, "symplectic pencil", "unit circle", !flip, par)?;
     unscale_solution(&d, &mut sub.x);
     Ok(sub)
 }

@@ -265,13 +265,14 @@ pub fn solve_discrete_are(p: &Problem<'_>, balanced: bool, par: Par) -> Result<A
         require_solution(&sol, &cl, Time::Discrete, par)?;
         Ok(sol)
     };
-    match discrete_schur(p, balanced, par).and_then(finish) {
+    match discrete_schur(p, balanced, false, par).and_then(finish) {
         // The Schur method can refuse or miss a well-posed equation whose Cayley
-        // matrix is too non-normal (cheap control, see `doubling`): the doubling
-        // iteration is tried, and kept only if it passes the same checks; else the
-        // Schur method's diagnosis stands.
-        Err(GramianError::Singular(msg)) => doubling::doubling_solution(p, balanced, par)
+        // matrix is too non-normal (cheap control, see `doubling`): the other
+        // Cayley map and then the doubling iteration are tried, each kept only if
+        // it passes the same checks; else the first diagnosis stands.
+        Err(GramianError::Singular(msg)) => discrete_schur(p, balanced, true, par)
             .and_then(finish)
+            .or_else(|_| doubling::doubling_solution(p, balanced, par).and_then(finish))
             .map_err(|_| GramianError::Singular(msg)),
         other => other,
     }
@@ -286,10 +287,11 @@ const RCOND_SHIFT: f64 = 1e-13;
 /// equation in `Y` is the DARE with `Q + ρ (Aᵀ A − Eᵀ E)`, `R + ρ Bᵀ B`,
 /// `S + ρ Aᵀ B` and the same stabilizing gain; `ρ > 0` (a typical size of `X`)
 /// makes its `R` nonsingular when `B` has full column rank.
-fn discrete_schur(p: &Problem<'_>, balanced: bool, par: Par) -> Result<Subspace> {
+/// `flip` as in [`discrete::schur_solution`].
+fn discrete_schur(p: &Problem<'_>, balanced: bool, flip: bool, par: Par) -> Result<Subspace> {
     let lu = p.r.partial_piv_lu();
     if condition::rcond_lu(p.r, &lu) >= RCOND_SHIFT {
-        return discrete::schur_solution(p, balanced, par);
+        return discrete::schur_solution(p, balanced, flip, par);
     }
     let n = p.a.nrows();
     let eye = Mat::<f64>::identity(n, n);
@@ -313,12 +315,13 @@ fn discrete_schur(p: &Problem<'_>, balanced: bool, par: Par) -> Result<Subspace>
         s: Some(s.as_ref()),
         ..*p
     };
-    let mut sub = discrete::schur_solution(&shifted, balanced, par).map_err(|err| match err {
-        GramianError::Singular(msg) if msg.starts_with("R ") => GramianError::Singular(
-            "R is singular and R + ρ BᵀB too (B has dependent columns): not supported".into(),
-        ),
-        other => other,
-    })?;
+    let mut sub =
+        discrete::schur_solution(&shifted, balanced, flip, par).map_err(|err| match err {
+            GramianError::Singular(msg) if msg.starts_with("R ") => GramianError::Singular(
+                "R is singular and R + ρ BᵀB too (B has dependent columns): not supported".into(),
+            ),
+            other => other,
+        })?;
     for i in 0..n {
         sub.x[(i, i)] += rho;
     }

@@ -36,11 +36,15 @@ fn no_split(what: &str, boundary: &str, stable: usize, n: usize) -> GramianError
 
 /// Solves for `X` from the matrix `c` whose left-half-plane eigenvalues define
 /// the stabilizing solution. `what` names the matrix and `boundary` the boundary
-/// of its stability region in the error messages.
+/// of its stability region in the error messages. `isotropy` refuses a computed
+/// subspace that is far from isotropic; without it (a second attempt, whose
+/// result the caller's residual and closed-loop checks judge) the symmetric part
+/// of `X` is returned for the Newton steps to refine.
 pub(crate) fn stable_solution(
     c: Mat<f64>,
     what: &str,
     boundary: &str,
+    isotropy: bool,
     par: Par,
 ) -> Result<Subspace> {
     let n2 = c.nrows();
@@ -80,7 +84,7 @@ pub(crate) fn stable_solution(
     let mut sym = Mat::<f64>::zeros(n, n);
     matmul(sym.as_mut(), Accum::Replace, u1.transpose(), u2, 1.0, par);
     let asym = (&sym - sym.transpose()).norm_l2();
-    if asym > 0.1 * sym.norm_l2().max(1e3 * f64::EPSILON) {
+    if isotropy && asym > 0.1 * sym.norm_l2().max(1e3 * f64::EPSILON) {
         return Err(GramianError::Singular(format!(
             "no stabilizing solution: the {what} has eigenvalues too close to the {boundary} \
              (the computed stable subspace is not isotropic); {ADVICE}"
