@@ -23,7 +23,7 @@ __all__ = ["shifted_bt", "default_shift"]
 
 #: The default shift is this fraction of the smallest nonzero pole modulus.
 SHIFT_FRACTION = 0.01
-#: With the default shift, the distance a − max(0, max Re λ) is doubled up to this
+#: With the default shift, the distance a − max(0, max Re λ) is enlarged up to this
 #: many times while the shifted system is judged unstable (see :func:`shifted_bt`).
 SHIFT_RETRIES = 6
 
@@ -63,21 +63,26 @@ def _shift_from(poles: np.ndarray, scale: float) -> float:
 
 
 def _shifted_reduction(s, order, tol, equilibrate, a, retry, max_re):
-    """Balanced truncation of ``H(s + a)``; with ``retry`` (the default shift) the
-    distance of ``a`` from ``max(0, max Re λ)`` is doubled while the shifted
-    system's computed poles are not stable. Returns ``(reduction, a)``."""
+    """Balanced truncation of ``H(s + a)``. With ``retry`` (the default shift), while
+    the shifted system is judged unstable or its reduced model is not stable (the
+    computed poles are too uncertain for ``a``), the distance ``d = a − base``,
+    ``base = max(0, max Re λ)``, becomes ``max(2d, base)``: a failure means the
+    poles are uncertain on the scale of ``max Re λ`` itself. Returns
+    ``(reduction, a)``."""
     base = max(0.0, max_re) if np.isfinite(max_re) else 0.0
     for attempt in range(SHIFT_RETRIES + 1):
+        last = not retry or attempt == SHIFT_RETRIES
         shifted = StateSpace(s.A - a * np.eye(s.n), s.B, s.C, s.D)
         try:
             red = balanced_truncation(shifted, order, tol=tol, method="sqrt", equilibrate=equilibrate)
         except UnstableSystemError:
-            if not retry or attempt == SHIFT_RETRIES or not a > base:
+            if last or not a > base:
                 raise
-            a = base + 2.0 * (a - base)
-            continue
-        return red, a
-    raise AssertionError("unreachable: the loop returns or raises")  # pragma: no cover
+        else:
+            if last or red.order == 0 or red.sys.poles().real.max() < 0:
+                return red, a
+        a = base + max(2.0 * (a - base), base)
+    raise AssertionError("unreachable: the last attempt returns or raises")  # pragma: no cover
 
 
 def shifted_bt(sys, order=None, *, shift=None, tol=None, equilibrate=True) -> Reduction:
@@ -97,9 +102,9 @@ def shifted_bt(sys, order=None, *, shift=None, tol=None, equilibrate=True) -> Re
         Jordan block) are computed only to about ``(ε ν)^(1/k)`` for a k-fold
         eigenvalue (0.18 for a 21-state chain), so the shifted system's computed
         poles can cross the axis although ``a`` exceeds every computed pole of A.
-        Then the distance ``a − max(0, max Re λ)`` is doubled (up to
-        ``SHIFT_RETRIES`` times) until the shifted balanced truncation accepts the
-        shifted system as stable; ``info['shift']`` is the shift used.
+        Then (and when the reduced shifted model has a pole with Re ≥ 0) the
+        distance ``d = a − max(0, max Re λ)`` becomes ``max(2d, max(0, max Re λ))``,
+        up to ``SHIFT_RETRIES`` times; ``info['shift']`` is the shift used.
     tol : float, optional, keyword-only
         Keep the fewest states whose bound ``2 Σ tail`` of the *shifted* pair is
         ≤ `tol`.
