@@ -51,15 +51,32 @@ KNOWN_STATE_SCALING_SPREAD = 1e3  # lifted when the reductions equilibrate, issu
 #: Raised to 1e150 with the complex Schur protection (issue 9); lowered to 1e120 after
 #: the 10⁴-example run: a complex 8×8 discrete Lyapunov (Stein) equation with entries of
 #: `a` ≈ 1e133 and `q` ≈ 1e7 returns X = 0 (the solution is ≈ 1e-259, representable;
-#: scipy's residual is smaller). Open (issue 9): the complex Stein path at ‖a‖ > 1e125.
-KNOWN_COMPLEX_SCALE_LIMIT = 1e120
+#: scipy's residual is smaller). Cause: the complex division of the Stein leaf kernel
+#: (num_complex's `/`) formed |1 − λ conj(μ)|², which overflows once |λ μ| > 1e154
+#: (quotient 0; NaN at 1e150). Fixed by Smith's division (issue 9, helper C): now
+#: KNOWN_SCALE_LIMIT, as for real data (the 1e300 of test_schur's complex output trips
+#: the harness's safe_norm, whose complex division by a subnormal maximum overflows).
+KNOWN_COMPLEX_SCALE_LIMIT = 1e150
 #: Scale of the Riccati data (A's time scale, B, and C with Q = CᵀC): at B ~ 1e75,
 #: C ~ 1e37 solve_discrete_are refuses ("the stable subspace basis U₁ is singular")
 #: a problem scipy solves; with a cross term S and C ~ 1e9 (‖Q‖ ~ 1e18)
 #: solve_continuous_are returns an X whose closed loop has an eigenvalue at
 #: Re λ ≈ +4.6e20 without SingularEquationError; solve_discrete_are with E, S and
 #: C ~ 1e7 likewise (issue 9, Riccati scaling and the stabilization check, helper C).
-KNOWN_ARE_SCALE_LIMIT = 1e3  # lifted when the Riccati solvers scale, issue 9
+#: Fixed: the B ~ 1e75 / C ~ 1e37 refusal came from the rcond test of R + BᵀXB in the
+#: residual (no longer a refusal; test_riccati.py), the two non-stabilizing cases are
+#: now SingularEquationError (scipy fails on both). Still open, so the limit stays: a
+#: DARE whose gain ‖B‖‖C‖/‖R‖^½ passes about 1e8 (‖G‖‖Q‖ ≳ 1e16) is refused
+#: ("the symplectic pencil has 8 stable eigenvalues instead of 9", or "U₁ singular")
+#: although scipy's QZ solves it: the Cayley matrix (L + M)⁻¹(L − M) of the pencil has
+#: a norm of about ‖G‖‖Q‖, so its computed eigenvalues near ±1 are off by O(1). E.g.
+#: build_are(build_case(seed=4294967295, n=9, m=1, p=4, kind='unstable', discrete=True,
+#: exp_b=4, exp_c=4), seed=345, r_exp=1, use_e=False, use_s=True, discrete=True); in a
+#: 800-problem stress (R = rrᵀ + 10^k I, Q = CᵀC, ‖B‖, ‖C‖ = 10^(−7…7)) 7 of 16 such
+#: refusals remain with the fallbacks (the other Cayley map, then the doubling of
+#: riccati/doubling.rs), none at gain ≤ 1e8; the example above is one of them.
+#: The CARE passes the campaign at 1e150 (1000 examples).
+KNOWN_ARE_SCALE_LIMIT = 1e3  # lifted when the DARE's pencil is handled by QZ, issue 9
 #: hinf_norm of a system with no inputs or no outputs panics (InternalError;
 #: issue 9, helper A): the campaign gives hinf_norm m, p ≥ this.
 #: Now 0: m = 0 / p = 0 give the documented norm 0 (issue 9).
@@ -82,7 +99,11 @@ KNOWN_GAIN_LIMIT = 1e300  # lifted when the reductions scale B and C, issue 9
 #: BᵀXB) and a large B refuses with "R + Bᵀ X B is singular or too ill-conditioned"
 #: (rcond 1e-16) where scipy's solution is accurate and stabilizing
 #: (issue 9, Riccati, helper C). For m > n the campaign keeps ‖B‖ below this.
-KNOWN_DARE_WIDE_B_LIMIT = 1e3  # lifted when the DARE no longer inverts R + BᵀXB, issue 9
+#: Fixed (no rcond refusal of R + BᵀXB; test_dare_wide_b_closed_form): passes the
+#: campaign at 1e50 with KNOWN_ARE_SCALE_LIMIT = 1e150. Not raised further than
+#: 1e7: above ‖B‖²‖X‖/‖R‖ ≈ 1e16 the campaign's own check (np.linalg.solve of
+#: R + BᵀXB) raises "Singular matrix", and the large-gain DARE refusals above apply.
+KNOWN_DARE_WIDE_B_LIMIT = 1e7  # the campaign's check needs R + BᵀXB solvable, issue 9
 #: Largest generated order; the full range of the issue is 0…40.
 MAX_N = 40
 

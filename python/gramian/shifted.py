@@ -14,6 +14,7 @@ import warnings
 
 import numpy as np
 
+from .exceptions import UnstableSystemError
 from .reduction import Reduction, balanced_truncation
 from .systems import StateSpace, as_statespace
 from .unstable import DEFAULT_MARGIN, stability_scale
@@ -22,6 +23,9 @@ __all__ = ["shifted_bt", "default_shift"]
 
 #: The default shift is this fraction of the smallest nonzero pole modulus.
 SHIFT_FRACTION = 0.01
+#: With the default shift, the distance a − max(0, max Re λ) is enlarged up to this
+#: many times while the shifted system is judged unstable (see :func:`shifted_bt`).
+SHIFT_RETRIES = 6
 
 _DISCRETE = (
     "shifted_bt is for continuous-time systems (paper 000 covers only those); "
@@ -58,6 +62,29 @@ def _shift_from(poles: np.ndarray, scale: float) -> float:
     return float(max(0.0, poles.real.max()) + SHIFT_FRACTION * omega0)
 
 
+def _shifted_reduction(s, order, tol, equilibrate, a, retry, max_re):
+    """Balanced truncation of ``H(s + a)``. With ``retry`` (the default shift), while
+    the shifted system is judged unstable or its reduced model is not stable (the
+    computed poles are too uncertain for ``a``), the distance ``d = a − base``,
+    ``base = max(0, max Re λ)``, becomes ``max(2d, base)``: a failure means the
+    poles are uncertain on the scale of ``max Re λ`` itself. Returns
+    ``(reduction, a)``."""
+    base = max(0.0, max_re) if np.isfinite(max_re) else 0.0
+    for attempt in range(SHIFT_RETRIES + 1):
+        last = not retry or attempt == SHIFT_RETRIES
+        shifted = StateSpace(s.A - a * np.eye(s.n), s.B, s.C, s.D)
+        try:
+            red = balanced_truncation(shifted, order, tol=tol, method="sqrt", equilibrate=equilibrate)
+        except UnstableSystemError:
+            if last or not a > base:
+                raise
+        else:
+            if last or red.order == 0 or red.sys.poles().real.max() < 0:
+                return red, a
+        a = base + max(2.0 * (a - base), base)
+    raise AssertionError("unreachable: the last attempt returns or raises")  # pragma: no cover
+
+
 def shifted_bt(sys, order=None, *, shift=None, tol=None, equilibrate=True) -> Reduction:
     """Balanced truncation of ``H(s + a)``, mapped back to ``H_r(s − a)`` (paper 000).
 
@@ -70,7 +97,14 @@ def shifted_bt(sys, order=None, *, shift=None, tol=None, equilibrate=True) -> Re
         Number of states to keep.
     shift : float, optional, keyword-only
         The shift ``a``; must satisfy ``a > max Re λ(A)`` (so that ``A − aI`` is
-        stable). Default :func:`default_shift`.
+        stable). Default :func:`default_shift`, enlarged when the computed poles are
+        too uncertain for it: the poles of a defective A (an integrator chain, a
+        Jordan block) are computed only to about ``(ε ν)^(1/k)`` for a k-fold
+        eigenvalue (0.18 for a 21-state chain), so the shifted system's computed
+        poles can cross the axis although ``a`` exceeds every computed pole of A.
+        Then (and when the reduced shifted model has a pole with Re ≥ 0) the
+        distance ``d = a − max(0, max Re λ)`` becomes ``max(2d, max(0, max Re λ))``,
+        up to ``SHIFT_RETRIES`` times; ``info['shift']`` is the shift used.
     tol : float, optional, keyword-only
         Keep the fewest states whose bound ``2 Σ tail`` of the *shifted* pair is
         ≤ `tol`.
@@ -133,8 +167,7 @@ def shifted_bt(sys, order=None, *, shift=None, tol=None, equilibrate=True) -> Re
         )
         info_warnings.append(msg)
         warnings.warn(msg, RuntimeWarning, stacklevel=2)
-    shifted = StateSpace(s.A - a * np.eye(s.n), s.B, s.C, s.D)
-    red = balanced_truncation(shifted, order, tol=tol, method="sqrt", equilibrate=equilibrate)
+    red, a = _shifted_reduction(s, order, tol, equilibrate, a, shift is None, max_re)
     minimal = red.info["minimal_order"] == s.n
     if not minimal:
         info_warnings.append(

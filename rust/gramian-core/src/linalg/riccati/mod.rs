@@ -7,7 +7,8 @@
 //! nonsingular. Method: reduction to the standard triple (`standard`),
 //! symplectic scaling (`scaling`), Laub's Schur method on the Hamiltonian matrix
 //! (`continuous`) or on a Cayley transform of the symplectic pencil (`discrete`),
-//! then Newton steps on the original equation (`newton`; at least one, each
+//! (with the structure-preserving doubling of `doubling` as the fallback of the
+//! discrete one), then Newton steps on the original equation (`newton`; at least one, each
 //! kept only when it lowers the residual), then the checks that the result is
 //! a solution and is stabilizing (`stability`: closed-loop eigenvalues, not the
 //! selected ones). Complex (Hermitian) equations are solved through their real
@@ -22,12 +23,14 @@
 //! | --- | --- |
 //! | [`solve_continuous_are`] | `SB02MD` (`dico = 'C'`) + `SB02OD` generalization; `scipy.linalg.solve_continuous_are` |
 //! | [`solve_discrete_are`] | `SB02MD` (`dico = 'D'`, here without `A⁻¹`); `scipy.linalg.solve_discrete_are` |
+//! | discrete fallback (`doubling`) | SDA, Chu–Fan–Lin–Wang 2004 |
 //! | refinement | Newton–Kleinman / Hewer step (`SG02CD`-style) |
 
 mod complex;
 mod condition;
 mod continuous;
 mod discrete;
+mod doubling;
 mod newton;
 mod scaling;
 mod stability;
@@ -251,16 +254,28 @@ pub fn solve_discrete_are(p: &Problem<'_>, balanced: bool, par: Par) -> Result<A
     if n == 0 {
         return Ok(empty());
     }
-    let sub = discrete_schur(p, balanced, par)?;
     let e_lu = e_lu.as_ref();
-    let (sol, res) = refine(
-        sub,
-        |x| newton::discrete_residual(p, x, par),
-        |res| newton::discrete_step(&newton::closed_loop(p, e_lu, res, par), par),
-    )?;
-    let cl = newton::closed_loop(p, e_lu, &res, par);
-    require_solution(&sol, &cl, Time::Discrete, par)?;
-    Ok(sol)
+    let finish = |sub: Subspace| -> Result<AreSolution<f64>> {
+        let (sol, res) = refine(
+            sub,
+            |x| newton::discrete_residual(p, x, par),
+            |res| newton::discrete_step(&newton::closed_loop(p, e_lu, res, par), par),
+        )?;
+        let cl = newton::closed_loop(p, e_lu, &res, par);
+        require_solution(&sol, &cl, Time::Discrete, par)?;
+        Ok(sol)
+    };
+    match discrete_schur(p, balanced, false, par).and_then(finish) {
+        // The Schur method can refuse or miss a well-posed equation whose Cayley
+        // matrix is too non-normal (cheap control, see `doubling`): the other
+        // Cayley map and then the doubling iteration are tried, each kept only if
+        // it passes the same checks; else the first diagnosis stands.
+        Err(GramianError::Singular(msg)) => discrete_schur(p, balanced, true, par)
+            .and_then(finish)
+            .or_else(|_| doubling::doubling_solution(p, balanced, par).and_then(finish))
+            .map_err(|_| GramianError::Singular(msg)),
+        other => other,
+    }
 }
 
 /// Below this reciprocal condition number of `R` the discrete equation is
@@ -272,10 +287,11 @@ const RCOND_SHIFT: f64 = 1e-13;
 /// equation in `Y` is the DARE with `Q + ρ (Aᵀ A − Eᵀ E)`, `R + ρ Bᵀ B`,
 /// `S + ρ Aᵀ B` and the same stabilizing gain; `ρ > 0` (a typical size of `X`)
 /// makes its `R` nonsingular when `B` has full column rank.
-fn discrete_schur(p: &Problem<'_>, balanced: bool, par: Par) -> Result<Subspace> {
+/// `flip` as in [`discrete::schur_solution`].
+fn discrete_schur(p: &Problem<'_>, balanced: bool, flip: bool, par: Par) -> Result<Subspace> {
     let lu = p.r.partial_piv_lu();
     if condition::rcond_lu(p.r, &lu) >= RCOND_SHIFT {
-        return discrete::schur_solution(p, balanced, par);
+        return discrete::schur_solution(p, balanced, flip, par);
     }
     let n = p.a.nrows();
     let eye = Mat::<f64>::identity(n, n);
@@ -299,12 +315,13 @@ fn discrete_schur(p: &Problem<'_>, balanced: bool, par: Par) -> Result<Subspace>
         s: Some(s.as_ref()),
         ..*p
     };
-    let mut sub = discrete::schur_solution(&shifted, balanced, par).map_err(|err| match err {
-        GramianError::Singular(msg) if msg.starts_with("R ") => GramianError::Singular(
-            "R is singular and R + ρ BᵀB too (B has dependent columns): not supported".into(),
-        ),
-        other => other,
-    })?;
+    let mut sub =
+        discrete::schur_solution(&shifted, balanced, flip, par).map_err(|err| match err {
+            GramianError::Singular(msg) if msg.starts_with("R ") => GramianError::Singular(
+                "R is singular and R + ρ BᵀB too (B has dependent columns): not supported".into(),
+            ),
+            other => other,
+        })?;
     for i in 0..n {
         sub.x[(i, i)] += rho;
     }
