@@ -10,7 +10,10 @@
 //! states can be truncated: keeping the leading `r` of them (square-root balanced
 //! truncation, Tombs–Postlethwaite) changes the transfer function by at most
 //! `δ = 2 Σ_{i>r} σ_i` (Glover's bound), which [`BalancedRealization`] keeps
-//! below the tolerance [`crate::systems::norms::system_norm`] gives it.
+//! below the tolerance [`crate::systems::norms::system_norm`] gives it. The bound
+//! is evaluated on the computed Hankel singular values, so it holds to their
+//! accuracy (absolute `O(n ε ‖P‖^½ ‖Q‖^½)`); the returned norm is always an
+//! attained value of the given realization, a true lower bound.
 //!
 //! | here | counterpart |
 //! | --- | --- |
