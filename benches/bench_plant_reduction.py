@@ -21,30 +21,8 @@ import time
 import gramian
 import numpy as np
 import scipy.linalg as sla
+from gramian import examples
 from gramian.plant import _Problem
-
-F = np.array([
-    [-1.192e-01, 5.806e-01, 4.758e+00, -1.464e+00, 2.060e+00, 1.640e+00],
-    [-4.412e-01, -4.414e-02, -1.014e-01, 1.343e+00, -4.941e-01, -5.637e-01],
-    [-5.366e+00, 5.039e-01, -9.381e-01, -2.174e+00, 4.632e+00, 3.238e+00],
-    [7.003e-01, -8.856e-01, 1.491e-01, -1.232e+00, 4.452e+00, 5.533e+00],
-    [-9.315e-01, -3.954e-01, -1.598e-01, -4.563e-01, -6.579e+00, -2.592e+00],
-    [2.980e-02, -2.697e-01, 2.673e-02, -4.245e-01, -4.385e-01, -7.364e+00],
-])
-G = np.array([
-    [-2.577e+08, 2.985e+08], [1.865e+08, 2.345e+08], [-2.491e+07, -8.587e+07],
-    [-1.875e+07, -2.817e+07], [-1.139e+07, -1.851e+07], [-3.218e+06, -2.683e+06],
-])
-H = np.array([  # Table V.11 with the sign of H[0, 1] restored (see the tests)
-    [-4.682e-01, 2.971e-01, -1.356e+00, -1.538e+00, 3.010e+00, 2.784e+00],
-    [-1.386e-01, 2.364e-03, 1.932e-01, -3.131e-01, -2.024e+00, 2.642e+00],
-])
-
-
-def target(a):
-    """Return the target ``a I/(s + a)`` (2 × 2)."""
-    return gramian.StateSpace(-a * np.eye(2), a * np.eye(2), np.eye(2))
-
 
 def f_reference(f, g, h, u, r, ho, alpha=-1.0):
     """One evaluation of f with numpy/scipy only (Table IV.7, first-order rolloff)."""
@@ -71,9 +49,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
-    plant = gramian.StateSpace(F, G, H)
+    plant = examples.c5a_wing()
     for order, a in ((4, 1.0), (2, 0.1)):
-        ho = target(a)
+        ho = examples.c5a_target(a)
         red = gramian.plant_reduction(plant, ho, order)
         problem = _Problem(plant, ho, "output", order)
         u = red.info["U"]
