@@ -55,6 +55,7 @@ use crate::mor::balance::{Balancer, Projection, Reduced};
 use crate::mor::decompose::stable_antistable;
 use crate::mor::minimal::system_norm;
 use crate::systems::bilinear::{bilinear, Direction};
+use crate::systems::interconnect::{difference, System};
 use crate::systems::norms::Spectrum;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};
@@ -280,17 +281,14 @@ fn error_norm(
     dr: MatRef<'_, f64>,
     par: Par,
 ) -> Result<f64> {
-    let (n, k) = (a.nrows(), ar.nrows());
-    let mut ae = Mat::<f64>::zeros(n + k, n + k);
-    ae.as_mut().submatrix_mut(0, 0, n, n).copy_from(a);
-    ae.as_mut().submatrix_mut(n, n, k, k).copy_from(ar);
-    let mut be = Mat::<f64>::zeros(n + k, b.ncols());
-    be.as_mut().subrows_mut(0, n).copy_from(b);
-    be.as_mut().subrows_mut(n, k).copy_from(br);
-    let mut ce = Mat::<f64>::zeros(c.nrows(), n + k);
-    ce.as_mut().subcols_mut(0, n).copy_from(c);
-    ce.as_mut().subcols_mut(n, k).copy_from(-cr);
-    let de = d - dr;
+    let full = System { a, b, c, d };
+    let reduced = System {
+        a: ar,
+        b: br,
+        c: cr,
+        d: dr,
+    };
+    let (ae, be, ce, de) = difference(full, reduced)?;
     // An error system: its states cancel, the case of the balanced minimal realization.
     let (norm, _) = system_norm(
         ae.as_ref(),

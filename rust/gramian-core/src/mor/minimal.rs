@@ -95,6 +95,7 @@ pub fn system_norm(
 mod tests {
     use super::*;
     use crate::linalg::schur::real_schur;
+    use crate::systems::interconnect::{difference, System};
     use rand::rngs::StdRng;
     use rand::{Rng, SeedableRng};
     use rand_distr::StandardNormal;
@@ -144,23 +145,21 @@ mod tests {
             .count();
         assert!(r < n);
         let red = bal.truncate(r, Projection::SquareRoot, Par::Seq).unwrap();
-        let ae = Mat::from_fn(n + r, n + r, |i, j| match (i < n, j < n) {
-            (true, true) => a[(i, j)],
-            (false, false) => red.a[(i - n, j - n)],
-            _ => 0.0,
-        });
-        let be = Mat::from_fn(
-            n + r,
-            m,
-            |i, j| if i < n { b[(i, j)] } else { red.b[(i - n, j)] },
-        );
-        let ce = Mat::from_fn(
-            p,
-            n + r,
-            |i, j| if j < n { c[(i, j)] } else { -red.c[(i, j - n)] },
-        );
+        let full = System {
+            a: a.as_ref(),
+            b: b.as_ref(),
+            c: c.as_ref(),
+            d: d.as_ref(),
+        };
+        let reduced = System {
+            a: red.a.as_ref(),
+            b: red.b.as_ref(),
+            c: red.c.as_ref(),
+            d: red.d.as_ref(),
+        };
+        let (ae, be, ce, de) = difference(full, reduced).unwrap();
         let bound = 2.0 * bal.hsv()[r..].iter().sum::<f64>();
-        ([ae, be, ce, d - &red.d], bound)
+        ([ae, be, ce, de], bound)
     }
 
     #[test]
