@@ -370,3 +370,189 @@ def test_c5a_order_4_fixed_point_by_scipy():
     bc = np.vstack([bw, g @ dw])
     f_u = sla.solve_continuous_lyapunov(ac, -bc @ bc.T)[6:, 6:]
     assert np.linalg.norm(f_u - u) <= 1e3 * tol * np.linalg.norm(u)
+
+
+# --- the thesis' iteration counts (issue 10) ----------------------------------
+
+def _changes(g, h, r):
+    """Relative changes ‖U_{k+1} − U_k‖_F/‖U_{k+1}‖_F of a run to 1e-13 (converging examples)."""
+    changes = []
+    plant_reduction(g, h, r, tol=1e-13, max_iter=60,
+                    callback=lambda k, info: changes.append(info["change"]))
+    return np.array(changes)
+
+
+# (plant, target, order, the thesis' count, a tolerance that reproduces it)
+THESIS_COUNTS = {
+    "simple, order 1": (SIMPLE[0], SIMPLE[1], 1, 5, 1e-6),
+    "third order, order 2": (THIRD[0], THIRD[1], 2, 3, 1e-5),
+    "third order, order 1": (THIRD[0], THIRD[1], 1, 5, 1e-5),
+    "C5A, order 4": (c5a_wing(), c5a_target(1.0), 4, 5, 1e-4),
+}
+
+
+@pytest.mark.parametrize("name", THESIS_COUNTS)
+def test_thesis_iteration_counts_at_printed_precision(name):
+    """Each of the thesis' counts ("converged after 5 iterations", ...) at a loose tol.
+
+    The starting point and the update are those of Table IV.7: U₁ = the Gramian
+    of G_s with the initial weighting G⁻¹H (not counted), then U_{k+1} = f(U_k),
+    one count per evaluation of f (``info['iterations']``), the test of API.md.
+    The thesis prints 3–4 digits, and at tol 1e-6 … 1e-4 our counts are the
+    thesis' (C5A order 4: 5 at tol = 1e-4, against 13 at the default 1e-8:
+    the C5A fixed point contracts slowly, ratio ≈ 0.3 per iteration, about two
+    iterations per decade of tol). At the loose tol the iterate is already within
+    10·tol of the fixed point, below the printed digits.
+    """
+    g, h, r, count, tol = THESIS_COUNTS[name]
+    red = plant_reduction(g, h, r, tol=tol)
+    assert red.info["converged"] and red.info["limit_cycle"] is None
+    assert red.info["iterations"] == count
+    fixed = plant_reduction(g, h, r, tol=1e-13, max_iter=60)
+    u, u_star = red.info["U"], fixed.info["U"]
+    assert np.linalg.norm(u - u_star) <= 10 * tol * np.linalg.norm(u_star)
+    w = np.logspace(-2, 2, 200)
+    f1, f2 = freq(red.sys, w), freq(fixed.sys, w)
+    assert np.abs(f1 - f2).max() <= 10 * tol * np.abs(f2).max()
+    assert plant_reduction(g, h, r).info["iterations"] > count  # the default tol = 1e-8
+
+
+def test_thesis_iteration_counts_need_different_tolerances():
+    """No single tol reproduces all four of the thesis' counts: its stopping rule is unknown.
+
+    The contraction ratio of the map (the asymptotic ratio of successive changes,
+    a property of f at the fixed point, not of the stopping rule) is 0.047 for the
+    simple example and 0.13 for the third-order one at order 1, and the simple
+    example also starts closer (first change 1.6e-3 against 5.6e-2): any test on
+    the change stops the simple example earlier, yet the thesis reports 5
+    iterations for both. The tolerance intervals that give each count are
+    simple [8.4e-8, 1.8e-6), third order 2 [1.4e-7, 1.4e-5),
+    third order 1 [5.0e-6, 3.7e-5), C5A [8.1e-5, 5.1e-4): all within the
+    thesis' printed precision, but disjoint (also when the initial Gramian is
+    counted as an iteration, and for changes measured on √λ(U), on the subspace
+    of W₁, on G_r or on E∞).
+    """
+    intervals = {}
+    for name, (g, h, r, count, _) in THESIS_COUNTS.items():
+        ch = _changes(g, h, r)
+        # the count at tol T is the first k with change_k ≤ T
+        lo, hi = ch[count - 1], ch[: count - 1].min() if count > 1 else np.inf
+        assert lo < hi
+        intervals[name] = (lo, hi)
+        assert 1e-8 <= lo and hi <= 1e-3  # 3–4 digit tolerances
+    (s_lo, s_hi), (t_lo, _) = intervals["simple, order 1"], intervals["third order, order 1"]
+    assert s_hi < t_lo
+    assert max(lo for lo, _ in intervals.values()) > min(hi for _, hi in intervals.values())
+    rate = {name: _changes(*THESIS_COUNTS[name][:3]) for name in
+            ("simple, order 1", "third order, order 1")}
+    simple = rate["simple, order 1"][4:8] / rate["simple, order 1"][3:7]
+    third = rate["third order, order 1"][4:8] / rate["third order, order 1"][3:7]
+    assert np.all(np.abs(simple - 0.047) < 0.005) and np.all(np.abs(third - 0.134) < 0.01)
+
+
+def test_limit_cycle_detected_at_loose_tol():
+    """The C5A order-2 cycle is found at every tol (the relative distance is at most 2,
+    so the spread a cycle needs between consecutive members is capped at 1/2)."""
+    for tol in (1e-2, 1e-3, 1e-4):
+        red = plant_reduction(c5a(), ho(0.1), 2, tol=tol)
+        assert red.info["limit_cycle"] == 3 and red.info["converged"]
+        assert red.info["E_inf"] == pytest.approx(2.4927, rel=1e-3)
+
+
+# --- Tables V.13 and V.14 ----------------------------------------------------
+
+# Table V.13, the thesis' 4th-order C5A model
+T13 = StateSpace(
+    [[-1.003e-03, 1.140e+00, 2.218e-01, 1.170e-01],
+     [-3.387e+00, -8.392e-03, -1.280e+00, -3.100e-01],
+     [-5.146e+00, 9.648e+00, -1.320e-01, -5.580e-01],
+     [-2.574e+01, 2.352e+01, 5.203e+00, -2.114e+00]],
+    [[2.759e+05, -7.092e+07], [-8.895e+07, 4.467e+07], [1.195e+08, 3.905e+07],
+     [3.512e+08, 7.355e+06]],
+    [[-4.413e-02, 3.680e-02, 1.251e-01, 6.998e-01],
+     [-2.261e-01, -3.854e-01, -5.397e-01, 9.998e-02]])
+
+# Table V.14, the thesis' 2nd-order C5A model (the chosen limit-cycle member)
+T14 = StateSpace(
+    [[-5.554e-01, 1.142e-01], [-2.344e+00, -5.438e-01]],
+    [[-1.186e+07, 1.026e+07], [5.073e+07, 1.700e+08]],
+    [[3.498e+00, 1.851e+00], [-8.419e-01, 2.896e-01]])
+
+
+def test_c5a_order_4_matches_table_v13():
+    """Our 4th-order model is Table V.13's transfer function to its printed digits.
+
+    Max relative difference of the frequency responses 1.1e-3 (4 printed digits
+    of Table V.11 and V.13), reached from the 2nd iterate on: what the thesis
+    printed cannot tell its 5th iterate from the fixed point.
+    """
+    red = plant_reduction(c5a(), ho(1.0), 4)
+    w = np.logspace(-2, 2, 400)
+    ours, thesis = freq(red.sys, w), freq(T13, w)
+    assert np.abs(ours - thesis).max() <= 2e-3 * np.abs(thesis).max()
+    e13 = grid_error(c5a(), T13, ho(1.0), dense_grid())
+    assert e13 == pytest.approx(red.info["E_inf"], rel=0.01)
+
+
+def test_c5a_order_2_against_table_v14():
+    """Table V.14 is not a member of our 3-cycle; what agrees and what does not.
+
+    Agrees: a 3-cycle, settled after about 10 iterations; E∞ > 1 for every
+    member; the best member's E∞ = 2.493 against 2.463 for Table V.14's model
+    (both evaluated here on a dense grid, both peaking at the flexible mode,
+    ω ≈ 5.4 rad/s); no transmission zeros. Differs: Table V.14 has the complex
+    pair ω = 0.755, ζ = 0.728, our best member the real poles −0.405, −0.649
+    (the others: ω = 5.30, ζ = 0.071, E∞ ≈ 1.9e5, and ω = 1.32, ζ = 0.625,
+    E∞ ≈ 21.9). Not ours as far as can be checked: (i) the initial point — the
+    map started from Table V.14's own model returns to the same cycle, so it is
+    neither a fixed point nor a cycle member of f for the Table V.11 data;
+    (ii) the rounding of Table V.11 — perturbing each entry by up to 5e-4
+    relative leaves the best member with real poles near −0.40, −0.65;
+    (iii) the choice of the member (smallest E∞, all three listed); (iv) f
+    itself reproduces Table V.13 to its printed digits at order 4. Neither is
+    it another bandwidth of H_o (0.05 … 2 tried), nor the printed sign of H[0, 1].
+    """
+    from gramian.plant import _Problem
+
+    a14 = T14.A
+    w14 = np.sqrt(np.linalg.det(a14))
+    assert w14 == pytest.approx(0.755, abs=1e-3)
+    assert -np.trace(a14) / (2 * w14) == pytest.approx(0.728, abs=1e-3)
+    grid = dense_grid()
+    e14 = grid_error(c5a(), T14, ho(0.1), grid)
+    red = plant_reduction(c5a(), ho(0.1), 2)
+    assert red.info["limit_cycle"] == 3
+    assert e14 > 1 and e14 == pytest.approx(2.463, rel=2e-3)
+    assert red.info["E_inf"] == pytest.approx(2.4927, rel=1e-3)
+    assert abs(red.info["E_inf"] - e14) < 0.015 * e14
+    for sys_ in (T14, red.sys):
+        gg, grr, hh = freq(c5a(), grid), freq(sys_, grid), freq(ho(0.1), grid)
+        e = np.linalg.svd((gg - grr) @ np.linalg.solve(grr, hh), compute_uv=False)[:, 0]
+        assert 5.2 < grid[np.argmax(e)] < 5.7
+    # our best member: real poles, not Table V.14's pair
+    np.testing.assert_allclose(np.sort(red.sys.poles().real), [-0.6493, -0.405], atol=2e-3)
+    assert np.abs(red.sys.poles().imag).max() < 1e-9
+    # the other two members are not Table V.14's pair either
+    assert sorted(red.info["cycle_E_inf"])[1] == pytest.approx(21.886, rel=1e-3)
+    assert max(red.info["cycle_E_inf"]) > 1e5
+    # (i) from Table V.14's model, the map falls into the same cycle
+    problem = _Problem(c5a(), ho(0.1), "output", 2)
+    gr = T14
+    for _ in range(30):
+        gr, _ = problem.reduced(problem.gramian(problem.weighting(gr)))
+    members = []
+    for _ in range(3):
+        gr, _ = problem.reduced(problem.gramian(problem.weighting(gr)))
+        members.append(np.sort_complex(gr.poles()))
+    real = [p for p in members if np.abs(p.imag).max() < 1e-9]
+    assert len(real) == 1
+    np.testing.assert_allclose(np.sort(real[0].real), [-0.6493, -0.405], atol=2e-3)
+    # (ii) the rounding of Table V.11
+    rng = np.random.default_rng(1)
+    g0 = c5a()
+    for _ in range(2):
+        pert = [x * (1 + 5e-4 * rng.uniform(-1, 1, x.shape)) for x in (g0.A, g0.B, g0.C)]
+        r2 = plant_reduction(StateSpace(*pert), ho(0.1), 2)
+        assert r2.info["limit_cycle"] == 3
+        assert np.abs(r2.sys.poles().imag).max() < 1e-9
+        np.testing.assert_allclose(np.sort(r2.sys.poles().real), [-0.65, -0.405], atol=0.02)

@@ -124,9 +124,12 @@ def _cycle(history: list, tol: float) -> int | None:
 
     The last p iterates each match the one p steps back within ``√tol``
     (relative Frobenius distance) while consecutive members stay apart by more
-    than ``100 √tol`` and 100 times that match.
+    than ``min(100 √tol, 1/2)``. The cap matters for loose ``tol`` (above
+    2.5e-5): the relative distance never exceeds 2, so an uncapped ``100 √tol``
+    would make cycles undetectable for ``tol ≥ 4e-4``.
     """
     ctol = np.sqrt(tol)
+    spread = min(100 * ctol, 0.5)
     for p in range(2, MAX_PERIOD + 1):
         if len(history) < 2 * p:
             break
@@ -134,7 +137,7 @@ def _cycle(history: list, tol: float) -> int | None:
         match = max(_rel(last[p + j], last[j]) for j in range(p))
         members = last[p:]
         apart = min(_rel(members[j], members[(j + 1) % p]) for j in range(p))
-        if match <= ctol and apart > 100 * max(ctol, match):
+        if match <= ctol and apart > spread:
             return p
     return None
 
@@ -212,8 +215,10 @@ def plant_reduction(plant, target, order, *, uncertainty="output", max_iter=50, 
         Converged when ``‖U_{k+1} − U_k‖_F ≤ tol ‖U_{k+1}‖_F``. A ``p``-cycle
         (``2 ≤ p ≤ 10``) is flagged when each of the last ``p`` iterates agrees
         with the one ``p`` steps earlier within ``√tol`` (relative) while
-        consecutive members stay more than ``100 √tol`` apart; then the member
-        with the smallest ``E∞`` is returned, as the thesis does.
+        consecutive members stay more than ``min(100 √tol, 1/2)`` apart; then
+        the member with the smallest ``E∞`` is returned, as the thesis does.
+        The thesis prints 3–4 digits: ``tol=1e-4`` reproduces its iteration
+        count for the C5A wing (5), the default costs a few more iterations.
     callback : callable, optional, keyword-only
         ``callback(iteration, info)`` after each evaluation of ``f``; ``info``
         has ``'U'`` (the new iterate), ``'change'`` (its relative change),
