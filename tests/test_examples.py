@@ -141,3 +141,78 @@ def test_from_transfer_function_rejects_improper():
         examples.from_transfer_function([1, 0, 0], [1, 1])
     with pytest.raises(ValueError, match="den"):
         examples.from_transfer_function([1], [0, 0])
+
+
+def _loop_poles(g, k):
+    """Closed-loop poles of u = −K y around G, from the loop's A assembled with numpy."""
+    a = np.block([[g.A - g.B @ k.D @ g.C, -g.B @ k.C], [k.B @ g.C, k.A]])
+    return np.linalg.eigvals(a)
+
+
+# Table E.4: closed-loop poles of G with the thesis' weighted K_6 (upper half plane)
+TABLE_E4 = np.array([-7.3074e-02 + 6.4415e-02j, -4.0331e-01 + 1.8681e-01j,
+                     -1.4689e-02 + 7.6457e-01j, -2.0000e-02 + 9.9980e-01j,
+                     -2.9580e-02 + 1.4082e+00j, -4.2471e-02 + 1.8470e+00j,
+                     -6.5126e-02 + 3.2895e+00j])
+
+
+def test_four_disk_k6_against_table_e4():
+    """Our weighted K_6 against the thesis' (K_6(0) = 0.0232 in the formula after Table V.2,
+    closed-loop poles in Table E.4): the same compensator up to a few per cent, not digit
+    for digit.
+
+    Agrees: the loop poles at the plant modes ω₁, ω₂, ω₃ within 0.3 %, all 14 within
+    0.033 (absolute); the structure of Table V.3 (zero α_r ≈ α, the ω₁ zero pair with
+    damping 1.5ζ, a pole pair |s| ≈ β₄ with ζ ≈ 0.85, a light pair near 3.3).
+    Differs: K_6(0)/K_9(0) is 1.0106 here, 0.0232/0.0216 = 1.074 in the thesis; and the
+    thesis' K_6 keeps K_9's pole at the plant zero z exactly (Table E.4: −0.02 ± 0.9998j
+    to five digits), ours moves it to −0.0186 ± 0.9983j. Not explained by the weighting
+    (input and output uncertainty give the same K_6 for this SISO loop; the other
+    closed-loop maps S, T as weights match Table E.4 worse or destabilize), nor by the
+    rounding of Table V.2 (each printed parameter moved by half a unit of its last
+    digit: K_6(0)/K_9(0) stays within 1.0104 … 1.0110). The thesis' K_9 is the
+    unprinted exact LQG design; its K_6 cannot be recomputed from the printed data.
+    """
+    g, k = examples.four_disk(), examples.four_disk_compensator()
+    red = gramian.compensator_reduction(g, k, 6)
+    assert red.info["closed_loop_stable"]
+    k6 = red.sys
+    ratio = k6(0.0)[0, 0].real / k(0.0)[0, 0].real
+    assert k(0.0)[0, 0].real == pytest.approx(0.0216, rel=1e-12)
+    assert ratio == pytest.approx(1.0106, abs=5e-4)
+    assert abs(0.0232 / 0.0216 - ratio) > 0.05  # the unexplained 6 %
+    poles = _loop_poles(g, k6)
+    upper = np.sort_complex(poles[poles.imag > 1e-9])
+    upper = upper[np.argsort(np.abs(upper))]
+    assert len(upper) == 7 and np.all(poles.real < 0)
+    assert np.abs(upper - TABLE_E4).max() < 0.035
+    for j in (2, 4, 5):  # the plant modes ω₁, ω₂, ω₃
+        assert abs(abs(upper[j]) / abs(TABLE_E4[j]) - 1) < 3e-3
+    # the thesis keeps the pole at the plant zero exactly, ours does not
+    assert abs(TABLE_E4[3] - complex(-0.02, np.sqrt(1 - 0.02**2))) < 1e-4
+    assert abs(upper[3] - (-0.0186 + 0.9983j)) < 5e-4
+    # rounding of Table V.2: each parameter moved by half a unit of its last printed digit
+    params = {"gain": 0.0216, "alpha": 0.0503, "b1": 2.74, "b2": 2.87, "b3": 2.99,
+              "b4": 0.521, "c1": 1.9, "c2": 1.2, "c3": 0.4}
+    half = {"gain": 5e-5, "alpha": 5e-5, "b1": 5e-3, "b2": 5e-3, "b3": 5e-3, "b4": 5e-4,
+            "c1": 0.05, "c2": 0.05, "c3": 0.05}
+
+    def quad(w, c):
+        return np.array([1.0, c * w, w * w]) / w**2
+
+    def k9(p):
+        ze = 0.02
+        num = p["gain"] * np.polymul(np.polymul(np.polymul(
+            [1 / p["alpha"], 1.0], quad(0.765, 2 * ze)), quad(1.41, 2 * ze)), quad(1.85, 2 * ze))
+        den = np.polymul(np.polymul(np.polymul(np.polymul(
+            quad(1.0, 2 * ze), quad(p["b1"], p["c1"])), quad(p["b2"], p["c2"])),
+            quad(p["b3"], p["c3"])), [1 / p["b4"], 1.0])
+        return examples.from_transfer_function(num, den)
+
+    w = np.array([0.0, 0.3, 1.2, 2.5])
+    np.testing.assert_allclose(k9(params)(1j * w), k(1j * w), rtol=1e-10)
+    for key in params:
+        for sign in (-1, 1):
+            kk = k9({**params, key: params[key] + sign * half[key]})
+            r = gramian.compensator_reduction(g, kk, 6)
+            assert r.sys(0.0)[0, 0].real / kk(0.0)[0, 0].real == pytest.approx(ratio, abs=6e-4)
