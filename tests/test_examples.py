@@ -157,10 +157,10 @@ TABLE_E4 = np.array([-7.3074e-02 + 6.4415e-02j, -4.0331e-01 + 1.8681e-01j,
 
 
 def test_four_disk_k6_against_table_e4():
-    """Our weighted K_6 against the thesis' (K_6(0) = 0.0232 in the formula after Table V.2,
-    closed-loop poles in Table E.4): the same compensator up to a few per cent, not digit
-    for digit.
+    """Our weighted K_6 against the thesis': the same compensator to a few per cent.
 
+    The thesis prints K_6(0) = 0.0232 (the gain of its factored K_6 after Table V.2)
+    and the closed-loop poles with K_6 (Table E.4).
     Agrees: the loop poles at the plant modes ω₁, ω₂, ω₃ within 0.3 %, all 14 within
     0.033 (absolute); the structure of Table V.3 (zero α_r ≈ α, the ω₁ zero pair with
     damping 1.5ζ, a pole pair |s| ≈ β₄ with ζ ≈ 0.85, a light pair near 3.3).

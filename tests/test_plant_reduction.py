@@ -440,7 +440,7 @@ def test_thesis_iteration_counts_need_different_tolerances():
         assert lo < hi
         intervals[name] = (lo, hi)
         assert 1e-8 <= lo and hi <= 1e-3  # 3–4 digit tolerances
-    (s_lo, s_hi), (t_lo, _) = intervals["simple, order 1"], intervals["third order, order 1"]
+    s_hi, t_lo = intervals["simple, order 1"][1], intervals["third order, order 1"][0]
     assert s_hi < t_lo
     assert max(lo for lo, _ in intervals.values()) > min(hi for _, hi in intervals.values())
     rate = {name: _changes(*THESIS_COUNTS[name][:3]) for name in
@@ -451,8 +451,11 @@ def test_thesis_iteration_counts_need_different_tolerances():
 
 
 def test_limit_cycle_detected_at_loose_tol():
-    """The C5A order-2 cycle is found at every tol (the relative distance is at most 2,
-    so the spread a cycle needs between consecutive members is capped at 1/2)."""
+    """The C5A order-2 cycle is found at every tol, also loose ones.
+
+    The relative distance is at most 2, so the spread a cycle needs between
+    consecutive members is capped at 1/2 (uncapped, 100·√tol ≥ 2 for tol ≥ 4e-4).
+    """
     for tol in (1e-2, 1e-3, 1e-4):
         red = plant_reduction(c5a(), ho(0.1), 2, tol=tol)
         assert red.info["limit_cycle"] == 3 and red.info["converged"]
