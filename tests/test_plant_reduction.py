@@ -559,3 +559,26 @@ def test_c5a_order_2_against_table_v14():
         assert r2.info["limit_cycle"] == 3
         assert np.abs(r2.sys.poles().imag).max() < 1e-9
         np.testing.assert_allclose(np.sort(r2.sys.poles().real), [-0.65, -0.405], atol=0.02)
+
+
+def test_input_uncertainty_non_minimum_phase_high_gain():
+    """Input uncertainty with a zero in the right half plane and a gain of 1e8.
+
+    Table V.11 with its misprinted H[0, 1] has the zero s = 16.34: H_i G_r⁻¹ has
+    a pole there that the spectral factor reflects. Its Table IV.4 realization
+    inherits ‖B‖ ~ 1e8 ‖C‖ from G_r and was refused as unobservable; with the
+    states of G_r equalized it is the transpose dual of output uncertainty.
+    """
+    g = c5a_wing(as_printed=True)
+    z = transmission_zeros(g.A, g.B, g.C)
+    assert np.any(np.abs(z - 16.34) < 0.01)
+    h = ho(0.1)
+    inp = plant_reduction(g, h, 2, uncertainty="input")
+    gt = StateSpace(g.A.T, g.C.T, g.B.T)
+    out = plant_reduction(gt, StateSpace(h.A.T, h.C.T, h.B.T), 2)
+    assert inp.info["converged"] and out.info["converged"]
+    w = np.logspace(-2, 2, 60)
+    fi, fo = freq(inp.sys, w), np.transpose(freq(out.sys, w), (0, 2, 1))
+    assert np.abs(fi - fo).max() <= 1e-6 * np.abs(fo).max()
+    grid = grid_error(g, inp.sys, h, dense_grid(), side="input")
+    assert inp.info["E_inf"] * (1 - 1e-3) <= grid <= inp.info["E_inf"] * (1 + 1e-8)

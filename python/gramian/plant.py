@@ -71,6 +71,23 @@ def _normal_realization(gs: StateSpace, uncertainty: str):
     return ti @ a @ t, ti @ b, c @ t
 
 
+def _equalized(sys_: StateSpace) -> StateSpace:
+    """The same transfer function with the states scaled so that ``‖B‖_F = ‖C‖_F``.
+
+    The realizations of ``G_r⁻¹ H`` and ``H G_r⁻¹`` (Table IV.4) inherit the
+    scaling of ``G_r``: the C5A wing has ``‖B‖ ~ 1e8 ‖C‖``, and for a
+    non-minimum-phase ``G_r`` the reflected pole of ``H G_r⁻¹`` then appeared
+    unobservable to the Riccati equation of the spectral factor (observability
+    residual 1e-9), which refused it. A scalar state scaling ``x → t x`` changes
+    no transfer function.
+    """
+    nb, nc = np.linalg.norm(sys_.B), np.linalg.norm(sys_.C)
+    if sys_.n == 0 or nb == 0 or nc == 0:
+        return sys_
+    t = np.sqrt(nb / nc)
+    return StateSpace(sys_.A, sys_.B / t, sys_.C * t, sys_.D)
+
+
 class _Problem:
     """The data of Table IV.7 and one evaluation of f."""
 
@@ -84,6 +101,7 @@ class _Problem:
 
     def weighting(self, gr: StateSpace) -> StateSpace:
         """Stable spectral factor of ``G_r⁻¹ H_o`` (``H_i G_r⁻¹`` for input uncertainty)."""
+        gr = _equalized(gr)
         if not np.any(gr.D):
             if self.uncertainty == "output":
                 w = inverse_times(gr, self.target)
