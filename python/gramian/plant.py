@@ -72,7 +72,7 @@ def _normal_realization(gs: StateSpace, uncertainty: str):
 
 
 def _equalized(sys_: StateSpace) -> StateSpace:
-    """The same transfer function with the states scaled so that ``‖B‖_F = ‖C‖_F``.
+    """Return the same transfer function, states scaled so that ``‖B‖_F = ‖C‖_F``.
 
     The realizations of ``G_r⁻¹ H`` and ``H G_r⁻¹`` (Table IV.4) inherit the
     scaling of ``G_r``: the C5A wing has ``‖B‖ ~ 1e8 ‖C‖``, and for a
