@@ -582,3 +582,18 @@ def test_input_uncertainty_non_minimum_phase_high_gain():
     assert np.abs(fi - fo).max() <= 1e-6 * np.abs(fo).max()
     grid = grid_error(g, inp.sys, h, dense_grid(), side="input")
     assert inp.info["E_inf"] * (1 - 1e-3) <= grid <= inp.info["E_inf"] * (1 + 1e-8)
+
+
+def test_slowly_approached_two_cycle_has_period_two():
+    """C5A, order 2, H_o = I/(s+1): a 2-cycle approached with alternating error.
+
+    The iterates match with period 4 (d₄ ≈ d₂/2 … d₂/5) before they match with
+    period 2, so without reducing to the smallest period the cycle was reported
+    as a 4-cycle whose members repeat pairwise (E∞ 5962.15, 21.358, 5962.02, 21.358).
+    """
+    red = plant_reduction(c5a(), ho(1.0), 2, max_iter=200)
+    assert red.info["converged"] and red.info["limit_cycle"] == 2
+    e = sorted(red.info["cycle_E_inf"])
+    assert e[0] == pytest.approx(21.358, rel=1e-3) and e[1] == pytest.approx(5962, rel=1e-3)
+    grid = grid_error(c5a(), red.sys, ho(1.0), dense_grid())
+    assert red.info["E_inf"] * (1 - 1e-3) <= grid <= red.info["E_inf"] * (1 + 1e-8)

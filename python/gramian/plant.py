@@ -145,6 +145,11 @@ def _cycle(history: list, tol: float) -> int | None:
     than ``min(100 √tol, 1/2)``. The cap matters for loose ``tol`` (above
     2.5e-5): the relative distance never exceeds 2, so an uncapped ``100 √tol``
     would make cycles undetectable for ``tol ≥ 4e-4``.
+
+    The period reported is the smallest divisor ``d`` of ``p`` with which the
+    members already repeat within ``10 √tol``: an iteration that approaches a
+    2-cycle slowly, its error alternating in sign (a multiplier near −1), matches
+    with period 4 before it matches with period 2 (C5A, order 2, H_o = I/(s+1)).
     """
     ctol = np.sqrt(tol)
     spread = min(100 * ctol, 0.5)
@@ -156,6 +161,10 @@ def _cycle(history: list, tol: float) -> int | None:
         members = last[p:]
         apart = min(_rel(members[j], members[(j + 1) % p]) for j in range(p))
         if match <= ctol and apart > spread:
+            for d in range(2, p):
+                if p % d == 0 and max(_rel(members[j], members[(j + d) % p])
+                                      for j in range(p)) <= 10 * ctol:
+                    return d
             return p
     return None
 
@@ -233,8 +242,9 @@ def plant_reduction(plant, target, order, *, uncertainty="output", max_iter=50, 
         Converged when ``‖U_{k+1} − U_k‖_F ≤ tol ‖U_{k+1}‖_F``. A ``p``-cycle
         (``2 ≤ p ≤ 10``) is flagged when each of the last ``p`` iterates agrees
         with the one ``p`` steps earlier within ``√tol`` (relative) while
-        consecutive members stay more than ``min(100 √tol, 1/2)`` apart; then
-        the member with the smallest ``E∞`` is returned, as the thesis does.
+        consecutive members stay more than ``min(100 √tol, 1/2)`` apart (the
+        smallest such period is reported); then the member with the smallest
+        ``E∞`` is returned, as the thesis does.
         The thesis prints 3–4 digits: ``tol=1e-4`` reproduces its iteration
         count for the C5A wing (5), the default costs a few more iterations.
     callback : callable, optional, keyword-only
