@@ -14,7 +14,13 @@ Table IV.7 (``gramian.plant_reduction``, output uncertainty):
 - order 2 with H_o = 0.1 I/(s+0.1): no single fixed point, a limit cycle of
   three points after the 10th iteration (Fig. V.12); the member with the
   smallest E∞ is the answer and its E∞ > 1 (Fig. V.13), so a design on it is not
-  guaranteed. The thesis' member has the poles ω = 0.755, ζ = 0.728 (Table V.14).
+  guaranteed. The thesis' member has the poles ω = 0.755, ζ = 0.728 (Table V.14);
+  ours (real poles −0.405, −0.649, E∞ = 2.49 against 2.46 for Table V.14's
+  model) is not it, and the map started from Table V.14 returns to our cycle
+  (tests/test_plant_reduction.py::test_c5a_order_2_against_table_v14).
+
+The default tol = 1e-8 takes 13 iterations at order 4; tol = 1e-4, the
+precision of the printed tables, gives the thesis' 5.
 
 The plot shows σ(G(jω)) and σ(G_4(jω)) (Fig. V.11), the three largest weighted
 singular values √λ(U_k) along the order-2 iteration (Fig. V.12a) and the error
@@ -76,6 +82,8 @@ def main(argv=None) -> int:
     red4 = gramian.plant_reduction(g, h4, 4)
     elapsed = time.perf_counter() - t0
     row("iterations", red4.info["iterations"], 5)
+    loose = gramian.plant_reduction(g, h4, 4, tol=1e-4).info["iterations"]
+    row("iterations at tol = 1e-4", loose, 5)
     row("converged", red4.info["converged"], "yes")
     show_pairs("pole pair", red4.sys.poles(), [(1.25, 0.511), (5.30, 0.0925)])
     show_pairs("zero pair", transmission_zeros(red4.sys), [(10.5, 0.395)])

@@ -10,6 +10,10 @@
   misprint: with it (G(0) − G_2(0))G_2(0)⁻¹H(0) = 0.22 > E∞; the gain that fits
   the printed E∞ and poles is ≈ 1.01, which is what we find.
 
+The thesis' iteration counts are reached at tolerances of its printed precision
+(tol = 1e-6, 1e-5, 1e-5) rather than at the default 1e-8; no single tolerance
+gives all of them (tests/test_plant_reduction.py says why).
+
 E∞ = ‖(G − G_r) G_r⁻¹ H‖∞ is the error the thesis' robustness theorem bounds
 (E∞ < 1: K = G_r⁻¹ H/(1 − H) stabilizes the true plant G). The plot shows
 |G| and |G_r| and the error function |(G − G_r) G_r⁻¹ H|(ω) whose peak is E∞.
@@ -32,14 +36,16 @@ from gramian.examples import (
 CASES = [
     ("simple", "G = 2(s+2)/((s+1)(s+3)), H = 0.5/(s+0.5), order 1",
      enns_simple, enns_simple_target, 1,
-     {"iterations": 5, "E_inf": 0.024, "G_r": "1.78/(s + 1.36)", "gain": 1.78, "pole": -1.36}),
+     {"iterations": 5, "tol": 1e-6, "E_inf": 0.024, "G_r": "1.78/(s + 1.36)", "gain": 1.78,
+      "pole": -1.36}),
     ("third-2", "G = (s+0.8)(s+2)/((s+1.5)(s²+1.4s+1)), H = 1/(s+1), order 2",
      enns_third_order, enns_third_order_target, 2,
-     {"iterations": 3, "E_inf": 0.0085, "G_r": "0.822(s + 1.14)/(s² + 1.34 s + 1.07)",
+     {"iterations": 3, "tol": 1e-5, "E_inf": 0.0085, "G_r": "0.822(s + 1.14)/(s² + 1.34 s + 1.07)",
       "gain": "0.822 (misprint; ≈ 1.01 fits E∞)", "zero": -1.14, "den": "s² + 1.34 s + 1.07"}),
     ("third-1", "the same plant and H, order 1",
      enns_third_order, enns_third_order_target, 1,
-     {"iterations": 5, "E_inf": 0.249, "G_r": "1.16/(s + 0.819)", "gain": 1.16, "pole": -0.819}),
+     {"iterations": 5, "tol": 1e-5, "E_inf": 0.249, "G_r": "1.16/(s + 0.819)", "gain": 1.16,
+      "pole": -0.819}),
 ]
 
 
@@ -84,6 +90,8 @@ def main(argv=None) -> int:
         num, den = transfer_function(red.sys)
         section(key, title)
         row("iterations", info["iterations"], thesis["iterations"])
+        loose = gramian.plant_reduction(g, h, order, tol=thesis["tol"]).info["iterations"]
+        row(f"iterations at tol = {thesis['tol']:g}", loose, thesis["iterations"])
         row("converged", info["converged"], "yes")
         if len(num) == 1:
             g_r = f"{num[0]:.4g}/(s + {den[1]:.4g})"
