@@ -147,6 +147,11 @@ def test_against_ab09id(discrete, side, method, seed):
         # its PSD part, then Aᵀ Q A − Q + Y₊ = 0), which the dense scipy reference
         # below reproduces to roundoff, as AB09ID itself does in continuous time
         # and for JOBC = 'E' in discrete time. Compare with that reference instead.
+        # Not a different formula: SLICOT's Fortran AB09IY forms exactly this Y
+        # (MB01WD, DICO = 'D', TRANS = 'N', alpha = −1) and Q (SB03OU). The fault is
+        # in ctrlsys' C translation of that branch: ctrlsys.ab09iy's Q is off by 5e-2
+        # there (Q − AᵀQA has rank 4, Y₊ rank 3), while its mb01wd and sb03ou give
+        # the documented values to 1e-15, as ab09iy does in its 7 other cases.
         ref_hsv = dense_reference_hsv(g, wi, wo, method)
         keep = ref_hsv > 1e-8 * ref_hsv[0]
         np.testing.assert_allclose(red.hsv[keep], ref_hsv[keep], rtol=1e-6)
