@@ -71,6 +71,23 @@ def _normal_realization(gs: StateSpace, uncertainty: str):
     return ti @ a @ t, ti @ b, c @ t
 
 
+def _equalized(sys_: StateSpace) -> StateSpace:
+    """Return the same transfer function, states scaled so that ``‖B‖_F = ‖C‖_F``.
+
+    The realizations of ``G_r⁻¹ H`` and ``H G_r⁻¹`` (Table IV.4) inherit the
+    scaling of ``G_r``: the C5A wing has ``‖B‖ ~ 1e8 ‖C‖``, and for a
+    non-minimum-phase ``G_r`` the reflected pole of ``H G_r⁻¹`` then appeared
+    unobservable to the Riccati equation of the spectral factor (observability
+    residual 1e-9), which refused it. A scalar state scaling ``x → t x`` changes
+    no transfer function.
+    """
+    nb, nc = np.linalg.norm(sys_.B), np.linalg.norm(sys_.C)
+    if sys_.n == 0 or nb == 0 or nc == 0:
+        return sys_
+    t = np.sqrt(nb / nc)
+    return StateSpace(sys_.A, sys_.B / t, sys_.C * t, sys_.D)
+
+
 class _Problem:
     """The data of Table IV.7 and one evaluation of f."""
 
@@ -84,6 +101,7 @@ class _Problem:
 
     def weighting(self, gr: StateSpace) -> StateSpace:
         """Stable spectral factor of ``G_r⁻¹ H_o`` (``H_i G_r⁻¹`` for input uncertainty)."""
+        gr = _equalized(gr)
         if not np.any(gr.D):
             if self.uncertainty == "output":
                 w = inverse_times(gr, self.target)
@@ -124,9 +142,17 @@ def _cycle(history: list, tol: float) -> int | None:
 
     The last p iterates each match the one p steps back within ``√tol``
     (relative Frobenius distance) while consecutive members stay apart by more
-    than ``100 √tol`` and 100 times that match.
+    than ``min(100 √tol, 1/2)``. The cap matters for loose ``tol`` (above
+    2.5e-5): the relative distance never exceeds 2, so an uncapped ``100 √tol``
+    would make cycles undetectable for ``tol ≥ 4e-4``.
+
+    The period reported is the smallest divisor ``d`` of ``p`` with which the
+    members already repeat within ``10 √tol``: an iteration that approaches a
+    2-cycle slowly, its error alternating in sign (a multiplier near −1), matches
+    with period 4 before it matches with period 2 (C5A, order 2, H_o = I/(s+1)).
     """
     ctol = np.sqrt(tol)
+    spread = min(100 * ctol, 0.5)
     for p in range(2, MAX_PERIOD + 1):
         if len(history) < 2 * p:
             break
@@ -134,7 +160,11 @@ def _cycle(history: list, tol: float) -> int | None:
         match = max(_rel(last[p + j], last[j]) for j in range(p))
         members = last[p:]
         apart = min(_rel(members[j], members[(j + 1) % p]) for j in range(p))
-        if match <= ctol and apart > 100 * max(ctol, match):
+        if match <= ctol and apart > spread:
+            for d in range(2, p):
+                if p % d == 0 and max(_rel(members[j], members[(j + d) % p])
+                                      for j in range(p)) <= 10 * ctol:
+                    return d
             return p
     return None
 
@@ -212,8 +242,11 @@ def plant_reduction(plant, target, order, *, uncertainty="output", max_iter=50, 
         Converged when ``‖U_{k+1} − U_k‖_F ≤ tol ‖U_{k+1}‖_F``. A ``p``-cycle
         (``2 ≤ p ≤ 10``) is flagged when each of the last ``p`` iterates agrees
         with the one ``p`` steps earlier within ``√tol`` (relative) while
-        consecutive members stay more than ``100 √tol`` apart; then the member
-        with the smallest ``E∞`` is returned, as the thesis does.
+        consecutive members stay more than ``min(100 √tol, 1/2)`` apart (the
+        smallest such period is reported); then the member with the smallest
+        ``E∞`` is returned, as the thesis does.
+        The thesis prints 3–4 digits: ``tol=1e-4`` reproduces its iteration
+        count for the C5A wing (5), the default costs a few more iterations.
     callback : callable, optional, keyword-only
         ``callback(iteration, info)`` after each evaluation of ``f``; ``info``
         has ``'U'`` (the new iterate), ``'change'`` (its relative change),
