@@ -260,3 +260,50 @@ def test_e_inf_with_feedthrough_on_grid(seed, uncertainty, dt):
     e = (kk - kr) @ ww if uncertainty == "input" else ww @ (kk - kr)
     peak = np.max(np.linalg.norm(e, 2, axis=(1, 2)))
     assert red.info["E_inf"] * (1 - 1e-6) <= peak <= red.info["E_inf"] * (1 + 1e-8)
+
+
+@pytest.mark.parametrize("uncertainty", ["input", "output"])
+def test_e_inf_against_the_plain_cascade_norm(uncertainty):
+    """E_inf (structured error system on the loop's Schur form) against the L∞ norm
+    of the plain cascade ``(K − K_r) W`` / ``W (K − K_r)`` by scipy frequency
+    responses on a dense grid refined at the peak."""
+    g, k = lqg_loop(12, 2, 2, 11)
+    red = gramian.compensator_reduction(g, k, 5, uncertainty=uncertainty)
+    w = gramian.interconnect.closed_loop_weighting(g, k)
+    e = gramian.interconnect.difference(k, red.sys)
+    err = (gramian.interconnect.series(w, e) if uncertainty == "input"
+           else gramian.interconnect.series(e, w))
+    peak = red.info["E_inf_frequency"]
+    freqs = np.concatenate([np.logspace(-3, 3, 2000), peak * (1 + np.linspace(-1e-3, 1e-3, 41))])
+    sv = [np.linalg.norm(err.C @ np.linalg.solve(1j * f * np.eye(err.n) - err.A, err.B)
+                         + err.D, 2) for f in freqs]
+    assert max(sv) <= red.info["E_inf"] * (1 + 1e-8)
+    assert max(sv) >= red.info["E_inf"] * (1 - 1e-6)
+
+
+def test_core_rejects_a_schur_form_of_another_matrix():
+    """The core entries check a given Schur form (cheaply) and the uncertainty name."""
+    from gramian import _core
+    from gramian.compensator import _closed_loop, _tuple
+
+    g, k = lqg_loop(6, 1, 1, 4)
+    w, (t, z), poles, stable_loop = _closed_loop(g, k)
+    assert stable_loop
+    np.testing.assert_allclose(np.sort_complex(poles),
+                               np.sort_complex(np.linalg.eigvals(loop_a(g, k))), rtol=1e-8)
+    red = gramian.compensator_reduction(g, k, 3)
+    args = (_tuple(g), _tuple(k), _tuple(red.sys))
+    e, _ = _core.compensator_error(*args, (t, z), "input", False, 1e-10)
+    assert e == pytest.approx(red.info["E_inf"], rel=1e-12)
+    with pytest.raises(ValueError, match="not one: A Z"):
+        _core.compensator_error(*args, (t + np.triu(np.ones_like(t)), z), "input", False, 1e-10)
+    with pytest.raises(ValueError, match="quasi-upper-triangular"):
+        _core.compensator_error(*args, (t + np.tril(np.ones_like(t), -2), z), "input", False,
+                                1e-10)
+    with pytest.raises(ValueError, match="Schur form T"):
+        _core.compensator_error(*args, (t[:-1, :-1], z), "input", False, 1e-10)
+    with pytest.raises(ValueError, match="uncertainty"):
+        _core.compensator_error(*args, (t, z), "both", False, 1e-10)
+    with pytest.raises(ValueError, match="input_weight.A"):
+        _core.weighted_balancer(k.A, k.B, k.C, k.D, False, _tuple(w), None, "enns",
+                                input_schur=(t, 2 * z))

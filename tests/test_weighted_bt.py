@@ -385,3 +385,31 @@ def test_against_ab09id_larger(method):
     ours, theirs = resp(red.sys, pts), resp(ref_sys, pts)
     scale = np.linalg.norm(theirs, 2, axis=(1, 2)).max()
     assert np.linalg.norm(ours - theirs, 2, axis=(1, 2)).max() <= 1e-6 * scale
+
+
+@pytest.mark.parametrize("discrete", [False, True])
+@pytest.mark.parametrize("method", ["enns", "enhanced"])
+def test_given_weight_schur_forms_give_the_same_result(discrete, method):
+    """The core reuses a given Schur form of a weight (input and output side, the
+    output one flipped for the dual): the same Hankel values and reduced model as
+    when it computes the form itself, and AB09ID's values."""
+    from gramian import _core, linalg
+
+    g, wi, wo = problem(5, discrete)
+    parts = lambda s: (s.A, s.B, s.C, s.D)  # noqa: E731
+    plain = _core.weighted_balancer(*parts(g), discrete, parts(wi), parts(wo), method)[0]
+    forms = (linalg.schur(wi.A), linalg.schur(wo.A))
+    given = _core.weighted_balancer(*parts(g), discrete, parts(wi), parts(wo), method,
+                                    input_schur=forms[0], output_schur=forms[1])[0]
+    np.testing.assert_allclose(given.hsv(), plain.hsv(), rtol=1e-10, atol=1e-14 * plain.hsv()[0])
+    if discrete and method == "enhanced":  # ctrlsys' AB09ID departs (test_against_ab09id)
+        ref = dense_reference_hsv(g, wi, wo, method)
+    else:
+        _, ref = ab09id(g, wi, wo, 3, "S" if method == "enns" else "E")
+    keep = ref > 1e-8 * ref[0]
+    np.testing.assert_allclose(np.asarray(given.hsv())[: len(ref)][keep], ref[keep], rtol=1e-6)
+    ra, rb = plain.truncate(3, "sqrt"), given.truncate(3, "sqrt")
+    z = np.exp(1j * np.linspace(0.1, 3, 7)) if discrete else 1j * np.logspace(-1, 1, 7)
+    for s in z:
+        h = [r[2] @ np.linalg.solve(s * np.eye(3) - r[0], r[1]) + r[3] for r in (ra, rb)]
+        np.testing.assert_allclose(h[1], h[0], rtol=1e-8, atol=1e-10)

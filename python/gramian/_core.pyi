@@ -58,8 +58,16 @@ def repeated_hsv(a: float, b: float) -> bool: ...
 def weighted_balancer(
     a: F, b: F, c: F, d: F, discrete: bool,
     input_weight: tuple[F, F, F, F] | None, output_weight: tuple[F, F, F, F] | None,
-    variant: str,
+    variant: str, input_schur: tuple[F, F] | None = None,
+    output_schur: tuple[F, F] | None = None,
 ) -> tuple[Balancer, F | None, F | None, tuple[float, float]]: ...
+def closed_loop(
+    plant: Sys, controller: Sys, discrete: bool
+) -> tuple[Sys, F, F, NDArray[np.complex128], bool]: ...
+def compensator_error(
+    plant: Sys, controller: Sys, reduced: Sys, schur: tuple[F, F], uncertainty: str,
+    discrete: bool, tol: float,
+) -> tuple[float, float]: ...
 
 class Balancer:
     def __init__(self, a: F, b: F, c: F, d: F, discrete: bool) -> None: ...

@@ -8,10 +8,14 @@ robustness theorem the loop with ``K_r`` stays stable when
 * output uncertainty: ``‖W (K − K_r)‖∞ < 1``, the same ``W = (I + G K)⁻¹ G`` as
   output weight.
 
-Everything here is orchestration: the weighting is
-:func:`gramian.interconnect.closed_loop_weighting` (Table IV.2), the reduction
+Everything here is orchestration; the numerics run in the Rust core
+(``mor/compensator.rs``), on ONE real Schur form of the closed-loop matrix
+``A_w``: the loop ``W`` of :func:`gramian.interconnect.closed_loop_weighting`
+(Table IV.2) with that form and the loop's poles, the reduction of
 :func:`gramian.frequency_weighted_bt` (which keeps an unstable part of ``K``
-exactly), the error :func:`gramian.weighted_error`; all run in the Rust core.
+exactly) with the weight's Gramian on the same form, and ``E∞`` (the L∞ norm of
+:func:`gramian.weighted_error`) on the error system's block triangular form
+built from it.
 
 =========================  ==================================================
 this module                counterpart
@@ -26,56 +30,27 @@ import numbers
 
 import numpy as np
 
-from .interconnect import closed_loop_weighting, series
+from . import _core
 from .reduction import Reduction
 from .systems import StateSpace, as_statespace
-from .weighted import _METHODS, _reduce
-from .weighted_error import weighted_error
+from .weighted import _check_method, _reduce
 
 __all__ = ["compensator_reduction"]
 
 _UNCERTAINTY = ("input", "output")
 
 
-def _loop_poles(plant: StateSpace, controller: StateSpace) -> np.ndarray:
-    """Poles of the loop ``u = −K y``: eigenvalues of the closed-loop ``A`` (Table IV.2)."""
-    return closed_loop_weighting(plant, controller).poles()
+def _tuple(s: StateSpace):
+    return (s.A, s.B, s.C, s.D)
 
 
-def _transpose(s: StateSpace) -> StateSpace:
-    return StateSpace(s.A.T, s.C.T, s.B.T, s.D.T, dt=s.dt)
-
-
-def _input_error(g: StateSpace, k: StateSpace, kr: StateSpace, w: StateSpace):
-    """``‖(K − K_r) W‖∞`` on a realization with the closed-loop states once.
-
-    ``K W = K G (I + K G)⁻¹ = I − S`` with ``S = (I + K G)⁻¹``, so
-    ``(K − K_r) W = I − S − K_r W``. ``W`` from :func:`closed_loop_weighting` has
-    the states ``[x_G; x_K]``, and ``S`` shares its ``(A_w, B_w)``: with
-    ``M = (I + D_K D_G)⁻¹``, ``u = C_s x + D_s v``, ``C_s = −M [D_K C_G, C_K]``,
-    ``D_s = M``. The realization of ``series(W, K_r)`` (states ``[x_w; x_r]``) with
-    output matrices ``[−C_s − D_r C_w, −C_r]``, ``I − D_s − D_r D_w`` is then
-    ``(K − K_r) W`` with ``n_G + n_K + r`` states, instead of ``n_K + r + n_G + n_K``
-    of the plain cascade; its L∞ norm is :func:`weighted_error` against zero.
-    """
-    m = g.m
-    mm = np.linalg.inv(np.eye(m) + k.D @ g.D)
-    c_s = -mm @ np.hstack([k.D @ g.C, k.C])
-    e = series(w, kr)
-    c = np.hstack([-c_s - kr.D @ w.C, -kr.C])
-    d = np.eye(m) - mm - kr.D @ w.D
-    err = StateSpace(e.A, e.B, c, d, dt=g.dt)
-    zero = StateSpace(np.zeros((0, 0)), np.zeros((0, m)), np.zeros((m, 0)), np.zeros((m, m)),
-                      dt=g.dt)
-    return weighted_error(err, zero)
-
-
-def _stable(poles: np.ndarray, dt) -> bool:
-    if poles.size == 0:
-        return True
-    if dt is None:
-        return bool(np.max(poles.real) < 0)
-    return bool(np.max(np.abs(poles)) < 1)
+def _closed_loop(plant: StateSpace, controller: StateSpace):
+    """``(W, (T, Z), poles, stable)`` of the loop ``u = −K y`` (Table IV.2): the
+    weighting, the real Schur form of its ``A`` (the closed-loop matrix), its
+    eigenvalues and their stability, from one Schur form in the core."""
+    w, t, z, poles, stable = _core.closed_loop(_tuple(plant), _tuple(controller),
+                                              plant.dt is not None)
+    return StateSpace(*w, dt=plant.dt), (t, z), poles, stable
 
 
 def compensator_reduction(plant, controller, order, *, uncertainty="input",
@@ -117,8 +92,8 @@ def compensator_reduction(plant, controller, order, *, uncertainty="input",
         The :func:`frequency_weighted_bt` result for ``K`` (``sys`` = ``K_r``,
         ``hsv`` = weighted singular values, ``method`` =
         ``'compensator_reduction/<method>'``), with in ``info`` additionally
-        ``E_inf`` (the L∞ norm, by :func:`weighted_error`), ``E_inf_frequency``,
-        ``closed_loop_stable``, ``closed_loop_poles`` (of ``G`` with ``K_r``) and
+        ``E_inf`` (the L∞ norm, as :func:`weighted_error` computes it, to
+        1e-10 relative), ``E_inf_frequency``, ``closed_loop_stable``, ``closed_loop_poles`` (of ``G`` with ``K_r``) and
         ``uncertainty``.
 
     Raises
@@ -148,34 +123,32 @@ def compensator_reduction(plant, controller, order, *, uncertainty="input",
             f"order must be an integer in [0, {k.n}] (the controller has {k.n} states), "
             f"got {order!r}"
         )
+    _check_method(method)
     try:
-        w = closed_loop_weighting(g, k)
+        w, schur, poles, stable = _closed_loop(g, k)
     except ValueError as exc:
         raise ValueError(
             f"the loop of the plant with the full controller is ill posed: {exc}"
         ) from None
-    poles = w.poles()
-    if not _stable(poles, g.dt):
+    if not stable:
         worst = poles[np.argmax(poles.real if g.dt is None else np.abs(poles))]
         raise ValueError(
             "the loop of the plant with the full controller (u = −K y) is unstable "
             f"(closed-loop pole {np.round(worst, 6)}); compensator reduction needs a "
             "stabilizing controller"
         )
-    if method not in _METHODS:
-        raise ValueError(f"method must be 'enns', 'enhanced' or 'wsl', got {method!r}")
     # W is validated above (dimensions from the loop, stability = the loop's).
-    wi, wo = (w, None) if uncertainty == "input" else (None, w)
-    red = _reduce(k, int(order), None, wi, wo, method, equilibrate=True)
-    if uncertainty == "input":
-        e_inf, peak = _input_error(g, k, red.sys, w)
-    else:  # ‖W (K − K_r)‖ = ‖(Kᵀ − K_rᵀ) Wᵀ‖, Wᵀ the weighting of the transposed loop
-        gt, kt = _transpose(g), _transpose(k)
-        e_inf, peak = _input_error(gt, kt, _transpose(red.sys), closed_loop_weighting(gt, kt))
+    inputs = uncertainty == "input"
+    wi, wo = (w, None) if inputs else (None, w)
+    schurs = (schur, None) if inputs else (None, schur)
+    red = _reduce(k, int(order), None, wi, wo, method, equilibrate=True, schurs=schurs)
+    e_inf, peak = _core.compensator_error(_tuple(g), _tuple(k), _tuple(red.sys), schur,
+                                          uncertainty, g.dt is not None, 1e-10)
+    if g.dt is not None:
+        peak = peak / g.dt
     info = dict(red.info)
     try:
-        loop = _loop_poles(g, red.sys)
-        stable = _stable(loop, g.dt)
+        _, _, loop, stable = _closed_loop(g, red.sys)
     except ValueError as exc:  # D of K_r makes the loop ill posed: not stable
         loop, stable = np.zeros(0, dtype=complex), False
         info["warnings"] = list(info.get("warnings", [])) + [

@@ -82,6 +82,12 @@ def _parts(w: Optional[StateSpace]):
     return None if w is None else (w.A, w.B, w.C, w.D)
 
 
+def _check_method(method) -> None:
+    """``ValueError`` unless `method` names one of the weighted Gramians."""
+    if method not in _METHODS:
+        raise ValueError(f"method must be 'enns', 'enhanced' or 'wsl', got {method!r}")
+
+
 def frequency_weighted_bt(sys, order=None, *, input_weight=None, output_weight=None,
                           method="enns", tol=None, equilibrate=True) -> Reduction:
     """Frequency-weighted balanced truncation (Enns) and its stable variants.
@@ -159,8 +165,7 @@ def frequency_weighted_bt(sys, order=None, *, input_weight=None, output_weight=N
         other time domain or of incompatible dimensions (the message says which).
     """
     s = as_statespace(sys)
-    if method not in _METHODS:
-        raise ValueError(f"method must be 'enns', 'enhanced' or 'wsl', got {method!r}")
+    _check_method(method)
     wi = _weight(input_weight, "input_weight", s, s.m, "input")
     wo = _weight(output_weight, "output_weight", s, s.p, "output")
     order = check_order_or_tol(order, tol, s.n)
@@ -169,25 +174,29 @@ def frequency_weighted_bt(sys, order=None, *, input_weight=None, output_weight=N
     return _reduce(s, order, tol, wi, wo, method, equilibrate)
 
 
-def _reduce(s, order, tol, wi, wo, method, equilibrate) -> Reduction:
+def _reduce(s, order, tol, wi, wo, method, equilibrate, schurs=(None, None)) -> Reduction:
     """:func:`frequency_weighted_bt` of validated arguments (stable weights `wi`,
     `wo` of matching dimensions or None): the stable path, or the split one when
-    the plant is unstable."""
+    the plant is unstable. `schurs` holds, for `wi` and `wo`, a real Schur form
+    ``(T, Z)`` of the weight's ``A`` that the caller has already (or None): the
+    core checks and reuses it instead of computing it again."""
+    _check_method(method)
     name = f"frequency_weighted_bt/{method}"
     try:
-        return _stable(s, order, tol, wi, wo, method, name, equilibrate)
+        return _stable(s, order, tol, wi, wo, method, name, equilibrate, schurs)
     except UnstableSystemError as exc:
         if "plant" not in str(exc):
             raise
-    return _unstable(s, order, tol, wi, wo, method, name, equilibrate)
+    return _unstable(s, order, tol, wi, wo, method, name, equilibrate, schurs)
 
 
-def _stable(s, order, tol, wi, wo, method, name, equilibrate) -> Reduction:
+def _stable(s, order, tol, wi, wo, method, name, equilibrate, schurs) -> Reduction:
     work, scaling = _equilibrated(s, equilibrate)
     info: dict[str, Any] = {"n_unstable": 0}
     t0 = time.perf_counter()
     bal, k, lo, ratios = _core.weighted_balancer(
-        work.A, work.B, work.C, work.D, work.dt is not None, _parts(wi), _parts(wo), method
+        work.A, work.B, work.C, work.D, work.dt is not None, _parts(wi), _parts(wo), method,
+        input_schur=schurs[0], output_schur=schurs[1],
     )
     info["time_gramians"] = time.perf_counter() - t0
     values = np.asarray(bal.hsv())
@@ -236,7 +245,7 @@ def _wsl_factor(wi, wo, k, lo_mat, info) -> Optional[float]:
     return lo * ki
 
 
-def _unstable(s, order, tol, wi, wo, method, name, equilibrate) -> Reduction:
+def _unstable(s, order, tol, wi, wo, method, name, equilibrate, schurs) -> Reduction:
     work, scaling = _equilibrated(s, equilibrate)
     dec = additive_decomposition(work)
     gs, gu = dec.stable, dec.unstable
@@ -252,7 +261,8 @@ def _unstable(s, order, tol, wi, wo, method, name, equilibrate) -> Reduction:
         return Reduction(sys=s, order=s.n, method=name, hsv=np.zeros(0),
                          error_bound=0.0 if method == "wsl" else None,
                          T=np.eye(s.n), Ti=np.eye(s.n), info={**info, "stable": False})
-    red = _stable(gs, None if order is None else order - n_u, tol, wi, wo, method, name, False)
+    red = _stable(gs, None if order is None else order - n_u, tol, wi, wo, method, name, False,
+                  schurs)
     for key, value in red.info.items():
         info[key] = info.get("warnings", []) + list(value) if key == "warnings" else value
     info["n_unstable"] = n_u

@@ -2,6 +2,7 @@
 //! mapping only. The numerics are in `gramian-core`.
 
 mod balance;
+mod compensator;
 mod convert;
 mod decompose;
 mod errors;
@@ -24,5 +25,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     interconnect::register(m)?;
     weighted::register(m)?;
     plant::register(m)?;
+    compensator::register(m)?;
     balance::register(m)
 }

@@ -9,12 +9,21 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 type Arr<'py> = Bound<'py, PyArray2<f64>>;
+/// A real Schur form `(T, Z)` as it comes from Python.
+pub(crate) type SchurPy<'py> = (PyReadonlyArray2<'py, f64>, PyReadonlyArray2<'py, f64>);
+
+/// Zero-copy views of a Schur form tuple.
+pub(crate) fn schur_view<'a>(s: &'a SchurPy<'_>) -> PyResult<weighted::SchurForm<'a>> {
+    Ok((view(&s.0, "T")?, view(&s.1, "Z")?))
+}
 
 /// `(Balancer, K, L, (λ_min(X)/|λ|_max, λ_min(Y)/|λ|_max))`: square-root balancing
 /// data of `(A, B, C, D)` with the frequency-weighted Gramians of `variant`
 /// ('enns', 'enhanced', 'wsl'); `K`, `L` (`B = B̃ K`, `C = L C̃`) for 'wsl' only.
+/// `input_schur`/`output_schur`: a real Schur form `(T, Z)` of that weight's `A`
+/// the caller has already (checked, not recomputed).
 #[pyfunction]
-#[pyo3(signature = (a, b, c, d, discrete, input_weight, output_weight, variant))]
+#[pyo3(signature = (a, b, c, d, discrete, input_weight, output_weight, variant, input_schur=None, output_schur=None))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn weighted_balancer<'py>(
     py: Python<'py>,
@@ -26,6 +35,8 @@ fn weighted_balancer<'py>(
     input_weight: Option<SystemPy<'py>>,
     output_weight: Option<SystemPy<'py>>,
     variant: &str,
+    input_schur: Option<SchurPy<'py>>,
+    output_schur: Option<SchurPy<'py>>,
 ) -> PyResult<(PyBalancer, Option<Arr<'py>>, Option<Arr<'py>>, (f64, f64))> {
     let variant = match variant {
         "enns" => Variant::Enns,
@@ -51,14 +62,16 @@ fn weighted_balancer<'py>(
         .as_ref()
         .map(|w| system_view(w, "output_weight"))
         .transpose()?;
+    let si = input_schur.as_ref().map(schur_view).transpose()?;
+    let so = output_schur.as_ref().map(schur_view).transpose()?;
     let out = run(py, || {
-        weighted::weighted_balancer(
+        weighted::weighted_balancer_schur(
             av,
             bv,
             cv,
             dv,
-            wi,
-            wo,
+            wi.map(|w| (w, si)),
+            wo.map(|w| (w, so)),
             variant,
             discrete,
             parallelism(av.nrows()),

@@ -15,15 +15,25 @@
 //! accuracy (absolute `O(n ε ‖P‖^½ ‖Q‖^½)`); the returned norm is always an
 //! attained value of the given realization, a true lower bound.
 //!
+//!
+//! [`linf_norm_schur`] does the same for a caller that has the real Schur form of
+//! `A` already (the compensator's error system, [`crate::mor::compensator`]): the
+//! Gramians on that form, the truncation with the lower bound
+//! `max(σ₁, ‖D‖₂, σ_max(G(s₀)))` (the Hankel norm is below the H∞ norm), the
+//! level-set iteration on the small realization, and the value re-evaluated on the
+//! given realization at the peak found; no second Schur form of `A`.
+//!
 //! | here | counterpart |
 //! | --- | --- |
 //! | [`BalancedRealization`] | SLICOT `TB01PD`-like minimal realization by `AB09AD` (`JOB = 'B'`) at tolerance δ |
-//! | [`system_norm`] | SLICOT `AB13DD` on that realization |
+//! | [`system_norm`], [`linf_norm_schur`] | SLICOT `AB13DD` on that realization |
 
-use crate::error::Result;
+use crate::error::{require_system, Result};
+use crate::linalg::schur::blocks::eigenvalues;
 use crate::mor::balance::{Balancer, Projection};
-use crate::systems::norms::{self, Rerealize, Rerealized, Spectrum};
-use faer::{Mat, MatRef, Par};
+use crate::systems::frequency::TransferEvaluator;
+use crate::systems::norms::{self, sigma_max, Rerealize, Rerealized, Spectrum};
+use faer::{c64, Mat, MatRef, Par};
 
 /// The balanced truncation of a stable continuous-time system to the fewest
 /// states whose error bound `2 Σ_{i>r} σ_i` stays within the allowed tail.
@@ -89,6 +99,89 @@ pub fn system_norm(
         spectrum,
         Some(&BalancedRealization),
     )
+}
+
+/// The L∞ norm `(γ, peak)` of `(A, B, C, D)` (continuous time: `ω_peak` in rad/s;
+/// discrete: `θ_peak ∈ [0, π]`), as [`system_norm`] with [`Spectrum::OffAxis`],
+/// for a caller that has a real Schur form `A = Z T Zᵀ` (`schur = (T, Z)`, trusted:
+/// the callers build it from forms they computed).
+///
+/// Stable `A`: with the Hankel singular values σ from `(T, Z)` and the lower bound
+/// `β = max(σ₁, ‖D‖₂, σ_max(G(s₀)))` of the norm (`s₀ = 0`, or `z = 1`), the
+/// square-root balanced truncation `G̃` with `δ = 2 Σ_{i>r} σ_i ≤ tol β / 4` has
+/// `‖G − G̃‖∞ ≤ δ`; the level-set iteration on `G̃` (to `tol / 2`) gives the peak
+/// `ω̃`, and `γ = σ_max(G(jω̃))` on the given realization (or `σ_max(G(s₀))` when
+/// larger) is returned: `γ ≤ ‖G‖ ≤ (1 + tol/2) γ̃ + δ ≤ (1 + 2 tol) γ`, the
+/// guarantee of [`system_norm`]. Otherwise (an unstable `A`, no usable truncation)
+/// [`system_norm`] on the given realization.
+///
+/// Errors: those of [`system_norm`].
+#[allow(clippy::too_many_arguments)]
+pub fn linf_norm_schur(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+    d: MatRef<'_, f64>,
+    (t, z): (MatRef<'_, f64>, MatRef<'_, f64>),
+    tol: f64,
+    discrete: bool,
+    par: Par,
+) -> Result<(f64, f64)> {
+    let general = || system_norm(a, b, c, d, tol, par, discrete, Spectrum::OffAxis);
+    if !(tol > 0.0 && tol < 1.0) {
+        return general(); // its error names the bad tol
+    }
+    let (n, m, p) = require_system(a, b, c, d)?;
+    crate::error::require_shape(t, n, n, "T")?;
+    crate::error::require_shape(z, n, n, "Z")?;
+    let finite = [a, b, c, d].iter().all(|x| x.is_all_finite());
+    let stable = eigenvalues(t)
+        .iter()
+        .all(|l| if discrete { l.norm() < 1.0 } else { l.re < 0.0 });
+    if n == 0 || m == 0 || p == 0 || !finite || !stable {
+        return general();
+    }
+    let balancer = Balancer::from_schur(a, b, c, d, discrete, (t, z), par)?;
+    let g = TransferEvaluator::from_real_schur(b, c, d, (t.to_owned(), z.to_owned()), par);
+    let s0 = c64::new(if discrete { 1.0 } else { 0.0 }, 0.0);
+    let at_s0 = sigma_max(g.eval(s0).as_ref());
+    let hsv = balancer.hsv();
+    let beta = hsv[0].max(sigma_max(d)).max(at_s0);
+    if !beta.is_finite() {
+        return general();
+    }
+    if beta == 0.0 {
+        return Ok((0.0, 0.0));
+    }
+    let Some(order) = truncation_order(hsv, balancer.minimal_order(), 0.25 * tol * beta) else {
+        return general();
+    };
+    let small = balancer.truncate(order, Projection::SquareRoot, par)?;
+    let (_, peak) = system_norm(
+        small.a.as_ref(),
+        small.b.as_ref(),
+        small.c.as_ref(),
+        d,
+        0.5 * tol,
+        par,
+        discrete,
+        Spectrum::OffAxis,
+    )?;
+    let value = if discrete {
+        sigma_max(g.eval(c64::new(peak.cos(), peak.sin())).as_ref())
+    } else if peak.is_finite() {
+        sigma_max(g.eval(c64::new(0.0, peak)).as_ref())
+    } else {
+        sigma_max(d)
+    };
+    if !value.is_finite() {
+        return general();
+    }
+    Ok(if value >= at_s0 {
+        (value, peak)
+    } else {
+        (at_s0, 0.0)
+    })
 }
 
 #[cfg(test)]

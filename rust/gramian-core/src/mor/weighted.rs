@@ -70,6 +70,7 @@ use crate::linalg::lyapunov::{
     solve_triangular_discrete_lyapunov_real, solve_triangular_lyapunov_real,
 };
 use crate::linalg::schur::blocks::eigenvalues;
+use crate::linalg::schur::blocks::is_quasi_triangular;
 use crate::linalg::schur::real_schur;
 use crate::linalg::sylvester::{
     back_transform, solve_triangular_stein_real, solve_triangular_sylvester_real, Product,
@@ -151,16 +152,68 @@ fn require_stable(t: MatRef<'_, f64>, discrete: bool, what: &str) -> Result<()> 
     Ok(())
 }
 
+/// A real Schur form `(T, Z)` of a weight's `A = Z T Zᵀ`, given by a caller that
+/// has it already (the closed-loop weighting of [`crate::mor::compensator`]).
+pub type SchurForm<'a> = (MatRef<'a, f64>, MatRef<'a, f64>);
+
+/// `InvalidInput` unless `(t, z)` is a real Schur form of `a` (`what` names it):
+/// shapes, `t` quasi-triangular, and on a fixed probe vector `x`,
+/// `‖A Z x − Z T x‖ ≤ c n ε ‖A‖_F ‖x‖` and `‖Zᵀ Z x − x‖ ≤ c n ε ‖x‖` (`c = 100`):
+/// `O(n²)`, a guard against a form of another matrix, not a proof.
+pub fn require_schur_form(a: MatRef<'_, f64>, (t, z): SchurForm<'_>, what: &str) -> Result<()> {
+    let n = a.nrows();
+    require_shape(t, n, n, &format!("the Schur form T of {what}"))?;
+    require_shape(z, n, n, &format!("the Schur vectors Z of {what}"))?;
+    let bad = |msg: &str| {
+        Err(GramianError::InvalidInput(format!(
+            "the given Schur form of {what} is not one: {msg}"
+        )))
+    };
+    if !t.is_all_finite() || !z.is_all_finite() || !is_quasi_triangular(t) {
+        return bad("T must be finite and quasi-upper-triangular");
+    }
+    let x = Mat::from_fn(n, 1, |i, _| 1.0 + ((i * 7919) % 13) as f64 / 13.0);
+    let zx = mul(z, x.as_ref(), 1.0, Par::Seq);
+    let tx = mul(t, x.as_ref(), 1.0, Par::Seq);
+    let mut r = mul(a, zx.as_ref(), 1.0, Par::Seq);
+    matmul(r.as_mut(), Accum::Add, z, tx.as_ref(), -1.0, Par::Seq);
+    let mut o = mul(z.transpose(), zx.as_ref(), 1.0, Par::Seq);
+    o -= &x;
+    let tol = 100.0 * (n.max(1) as f64) * f64::EPSILON * x.norm_l2();
+    if r.norm_l2() > tol * a.norm_l2() {
+        return bad("A Z ≠ Z T");
+    }
+    if o.norm_l2() > tol {
+        return bad("Z is not orthogonal");
+    }
+    Ok(())
+}
+
+/// The dual form: `Aᵀ = (Z J) (J Tᵀ J) (Z J)ᵀ` (`J` the reversal), the Schur form
+/// of the [`dual`] weight's `A`.
+fn dual_schur((t, z): SchurForm<'_>) -> (Mat<f64>, Mat<f64>) {
+    let n = t.nrows();
+    (
+        Mat::from_fn(n, n, |i, j| t[(n - 1 - j, n - 1 - i)]),
+        Mat::from_fn(n, n, |i, j| z[(i, n - 1 - j)]),
+    )
+}
+
 /// The weight's Gramian block `P22` and the coupling block `P12` (Schur basis of
-/// the plant, `t`, `bh = Zᵀ B`) of the cascade `G W` (module documentation).
+/// the plant, `t`, `bh = Zᵀ B`) of the cascade `G W` (module documentation), on
+/// the weight's given Schur form or one computed here.
 fn coupling(
     t: MatRef<'_, f64>,
     bh: MatRef<'_, f64>,
     w: Weight<'_>,
+    schur: Option<SchurForm<'_>>,
     discrete: bool,
     par: Par,
 ) -> Result<(Mat<f64>, Mat<f64>)> {
-    let (tw, zw) = real_schur(w.a, par)?;
+    let (tw, zw) = match schur {
+        Some((tw, zw)) => (tw.to_owned(), zw.to_owned()),
+        None => real_schur(w.a, par)?,
+    };
     require_stable(tw.as_ref(), discrete, "the weight")?;
     // P22 = Z_w Y22 Z_wᵀ: T_w Y22 + Y22 T_wᵀ = −B̂_w B̂_wᵀ (continuous) or
     // Y22 − T_w Y22 T_wᵀ = B̂_w B̂_wᵀ (discrete), B̂_w = Z_wᵀ B_w.
@@ -399,6 +452,7 @@ fn side_factors(
     t: MatRef<'_, f64>,
     bh: MatRef<'_, f64>,
     weight: Option<Weight<'_>>,
+    schur: Option<SchurForm<'_>>,
     variant: Variant,
     discrete: bool,
     par: Par,
@@ -413,7 +467,7 @@ fn side_factors(
             ratio: 0.0,
         });
     };
-    let (p22, p12) = coupling(t, bh, w, discrete, par)?;
+    let (p22, p12) = coupling(t, bh, w, schur, discrete, par)?;
     if variant == Variant::Enns {
         let (f, e) = enns_factors(t, bh, w, p22.as_ref(), p12.as_ref(), discrete, par)?;
         return Ok(Side {
@@ -554,7 +608,7 @@ pub fn weighted_gramian(
     let (t, z) = real_schur(a, par)?;
     require_stable(t.as_ref(), discrete, "the plant")?;
     let bh = mul(z.transpose(), b, 1.0, par);
-    let (p22, p12) = coupling(t.as_ref(), bh.as_ref(), w, discrete, par)?;
+    let (p22, p12) = coupling(t.as_ref(), bh.as_ref(), w, None, discrete, par)?;
     let (g, phi) = plant_rhs(t.as_ref(), bh.as_ref(), w, p22.as_ref(), p12, discrete, par);
     // In the Schur basis, P11 = Z Y Zᵀ: T Y + Y Tᵀ = −G Φ Gᵀ (continuous) or
     // Y − T Y Tᵀ = G Φ Gᵀ (discrete).
@@ -587,27 +641,71 @@ pub fn weighted_balancer(
     discrete: bool,
     par: Par,
 ) -> Result<WeightedBalancer> {
+    weighted_balancer_schur(
+        a,
+        b,
+        c,
+        d,
+        input.map(|w| (w, None)),
+        output.map(|w| (w, None)),
+        variant,
+        discrete,
+        par,
+    )
+}
+
+/// [`weighted_balancer`] with, for each weight, optionally its real Schur form
+/// (checked by [`require_schur_form`]) so that it is not computed again: the
+/// closed-loop weighting of compensator reduction has its form already.
+#[allow(clippy::too_many_arguments)]
+pub fn weighted_balancer_schur(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+    d: MatRef<'_, f64>,
+    input: Option<(Weight<'_>, Option<SchurForm<'_>>)>,
+    output: Option<(Weight<'_>, Option<SchurForm<'_>>)>,
+    variant: Variant,
+    discrete: bool,
+    par: Par,
+) -> Result<WeightedBalancer> {
     let (n, _, p) = require_system(a, b, c, d)?;
-    if let Some(w) = &input {
+    if let Some((w, schur)) = &input {
         check_weight(w, "input_weight", Some(b.ncols()), None)?;
+        if let Some(s) = schur {
+            require_schur_form(w.a, *s, "input_weight.A")?;
+        }
     }
-    if let Some(w) = &output {
+    if let Some((w, schur)) = &output {
         check_weight(w, "output_weight", None, Some(p))?;
+        if let Some(s) = schur {
+            require_schur_form(w.a, *s, "output_weight.A")?;
+        }
     }
-    let weights: Vec<Weight<'_>> = input.iter().chain(output.iter()).copied().collect();
+    let weights: Vec<Weight<'_>> = input.iter().chain(output.iter()).map(|x| x.0).collect();
     require_finite(&[(a, "A"), (b, "B"), (c, "C"), (d, "D")], &weights)?;
+    let output_schur = output.and_then(|(_, s)| s).map(dual_schur);
     let (t, z) = real_schur(a, par)?;
     require_stable(t.as_ref(), discrete, "the plant")?;
     let bh = mul(z.transpose(), b, 1.0, par);
     let ch = mul(c, z.as_ref(), 1.0, par);
-    let sc = side_factors(t.as_ref(), bh.as_ref(), input, variant, discrete, par)?;
+    let sc = side_factors(
+        t.as_ref(),
+        bh.as_ref(),
+        input.map(|x| x.0),
+        input.and_then(|x| x.1),
+        variant,
+        discrete,
+        par,
+    )?;
     // Dual side in the flipped basis: Aᵀ = (Z J) (J Tᵀ J) (Z J)ᵀ, input matrix J Ĉᵀ.
     let tf = Mat::from_fn(n, n, |i, j| t[(n - 1 - j, n - 1 - i)]);
     let cf = Mat::from_fn(n, p, |i, j| ch[(j, n - 1 - i)]);
     let so = side_factors(
         tf.as_ref(),
         cf.as_ref(),
-        output.map(dual),
+        output.map(|x| dual(x.0)),
+        output_schur.as_ref().map(|(t, z)| (t.as_ref(), z.as_ref())),
         variant,
         discrete,
         par,
@@ -847,6 +945,7 @@ mod tests {
                 t.as_ref(),
                 bh.as_ref(),
                 Some(w),
+                None,
                 Variant::Enns,
                 discrete,
                 Par::Seq,
@@ -881,7 +980,7 @@ mod tests {
         let w = weight(&aw, &bw, &cw, &dw);
         let (t, z) = real_schur(a.as_ref(), Par::Seq).unwrap();
         let bh = z.transpose() * &b;
-        let (p22, p12) = coupling(t.as_ref(), bh.as_ref(), w, false, Par::Seq).unwrap();
+        let (p22, p12) = coupling(t.as_ref(), bh.as_ref(), w, None, false, Par::Seq).unwrap();
         let (g, phi) = plant_rhs(
             t.as_ref(),
             bh.as_ref(),

@@ -37,7 +37,7 @@ impl TransferEvaluator {
         d: MatRef<'_, f64>,
         par: Par,
     ) -> Result<Self> {
-        let (n, m, p) = require_system(a, b, c, d)?;
+        require_system(a, b, c, d)?;
         for (x, name) in [(a, "A"), (b, "B"), (c, "C"), (d, "D")] {
             if !x.is_all_finite() {
                 return Err(GramianError::InvalidInput(format!(
@@ -46,6 +46,19 @@ impl TransferEvaluator {
             }
         }
         let (tr, zr) = real_schur(a, par)?;
+        Ok(Self::from_real_schur(b, c, d, (tr, zr), par))
+    }
+
+    /// [`TransferEvaluator::new`] from a given real Schur form `A = Z T Zᵀ`
+    /// (the caller's: shapes and finiteness as checked by `new`).
+    pub fn from_real_schur(
+        b: MatRef<'_, f64>,
+        c: MatRef<'_, f64>,
+        d: MatRef<'_, f64>,
+        (tr, zr): (Mat<f64>, Mat<f64>),
+        par: Par,
+    ) -> Self {
+        let (n, m, p) = (tr.nrows(), b.ncols(), c.nrows());
         let (t, z) = real_to_complex_schur(tr.as_ref(), zr.as_ref());
         let one = c64::new(1.0, 0.0);
         let mut bz = Mat::<c64>::zeros(n, m);
@@ -66,13 +79,13 @@ impl TransferEvaluator {
             one,
             par,
         );
-        Ok(Self {
+        Self {
             real: (tr, zr),
             t,
             bz,
             cz,
             d: complexify(d),
-        })
+        }
     }
 
     /// The real Schur form `(T, Z)` of `A` (`A = Z T Zᵀ`), for callers that need

@@ -875,7 +875,7 @@ fn hamiltonian_blocks(
 }
 
 /// Largest singular value (0 for an empty matrix), real or complex.
-fn sigma_max<T: faer::traits::ComplexField<Real = f64>>(g: MatRef<'_, T>) -> f64 {
+pub fn sigma_max<T: faer::traits::ComplexField<Real = f64>>(g: MatRef<'_, T>) -> f64 {
     if g.nrows() == 0 || g.ncols() == 0 {
         return 0.0;
     }
