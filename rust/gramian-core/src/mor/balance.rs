@@ -134,9 +134,11 @@ impl Balancer {
         Self::from_factors(a, b, c, d, discrete, Mat::identity(n, n), lc, lo, par)
     }
 
-    /// Balancing data from square factors given in an orthogonal basis `Z` (e.g.
-    /// the Schur vectors of `A`): `P = (Z Rc)(Z Rc)ᵀ`, `Q = (Z Ro)(Z Ro)ᵀ`, `Rc`,
-    /// `Ro` n×n (frequency-weighted Gramians, `crate::mor::weighted`).
+    /// Balancing data from factors given in an orthogonal basis `Z` (e.g. the
+    /// Schur vectors of `A`): `P = (Z Rc)(Z Rc)ᵀ`, `Q = (Z Ro)(Z Ro)ᵀ`, `Rc`, `Ro`
+    /// with n rows and any number of columns (frequency-weighted Gramians,
+    /// `crate::mor::weighted`, pass `[L E]` without squaring it up first); the
+    /// Hankel singular values are the leading n singular values of `Roᵀ Rc`.
     #[allow(clippy::too_many_arguments)]
     pub fn from_factors_in_basis(
         a: MatRef<'_, f64>,
@@ -151,8 +153,8 @@ impl Balancer {
     ) -> Result<Self> {
         let (n, _, _) = require_system(a, b, c, d)?;
         crate::error::require_shape(z.as_ref(), n, n, "Z")?;
-        crate::error::require_shape(rc.as_ref(), n, n, "Rc")?;
-        crate::error::require_shape(ro.as_ref(), n, n, "Ro")?;
+        crate::error::require_shape(rc.as_ref(), n, rc.ncols(), "Rc")?;
+        crate::error::require_shape(ro.as_ref(), n, ro.ncols(), "Ro")?;
         Self::from_factors(a, b, c, d, discrete, z, rc, ro, par)
     }
 
@@ -178,7 +180,9 @@ impl Balancer {
             product(ro.transpose(), rc.as_ref(), par)
         };
         let svd = BidiagonalSvd::new(prod, par)?;
-        let hsv = svd.values().to_vec();
+        // Rank ≤ n (the factors have n rows): rectangular factors add only zeros.
+        let values = svd.values();
+        let hsv = values[..values.len().min(z.nrows())].to_vec();
         Ok(Self {
             a: a.to_owned(),
             b: b.to_owned(),

@@ -487,20 +487,20 @@ fn side_factors(
     })
 }
 
-/// A square factor `R` (n×n) with `R Rᵀ = L Lᵀ + E Eᵀ`: `[L E]ᵀ = Q R̃`, `R = R̃ᵀ`.
-fn compressed(l: Mat<f64>, e: &Mat<f64>) -> Mat<f64> {
+/// The factor `[L E]` (n × (k + k_e)) of `L Lᵀ + E Eᵀ`, for the balancer as it is
+/// (no QR to square it up: the balancing SVD takes rectangular factors).
+fn joined(l: Mat<f64>, e: &Mat<f64>) -> Mat<f64> {
     if e.ncols() == 0 {
         return l;
     }
     let (n, k) = (l.nrows(), l.ncols());
-    let stacked = Mat::from_fn(k + e.ncols(), n, |i, j| {
-        if i < k {
-            l[(j, i)]
+    Mat::from_fn(n, k + e.ncols(), |i, j| {
+        if j < k {
+            l[(i, j)]
         } else {
-            e[(j, i - k)]
+            e[(i, j - k)]
         }
-    });
-    stacked.qr().thin_R().transpose().to_owned()
+    })
 }
 
 /// Checks a weight's shapes; `outputs`/`inputs` are the dimensions it must have
@@ -726,8 +726,8 @@ pub fn weighted_balancer_schur(
         par,
     )?;
     drop(t);
-    let rc = compressed(lc, &sc.e);
-    let ro = compressed(lo, &eo);
+    let rc = joined(lc, &sc.e);
+    let ro = joined(lo, &eo);
     let balancer = Balancer::from_factors_in_basis(a, b, c, d, discrete, z, rc, ro, par)?;
     let (k, kd, ratio_c, ratio_o) = (sc.k, so.k, sc.ratio, so.ratio);
     Ok(WeightedBalancer {
