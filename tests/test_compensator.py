@@ -264,9 +264,11 @@ def test_e_inf_with_feedthrough_on_grid(seed, uncertainty, dt):
 
 @pytest.mark.parametrize("uncertainty", ["input", "output"])
 def test_e_inf_against_the_plain_cascade_norm(uncertainty):
-    """E_inf (structured error system on the loop's Schur form) against the L∞ norm
-    of the plain cascade ``(K − K_r) W`` / ``W (K − K_r)`` by scipy frequency
-    responses on a dense grid refined at the peak."""
+    """E_inf on the loop's Schur form against the plain cascade on a dense grid.
+
+    The plain cascade ``(K − K_r) W`` / ``W (K − K_r)`` evaluated by numpy
+    solves on a dense grid refined at the peak.
+    """
     g, k = lqg_loop(12, 2, 2, 11)
     red = gramian.compensator_reduction(g, k, 5, uncertainty=uncertainty)
     w = gramian.interconnect.closed_loop_weighting(g, k)

@@ -390,9 +390,11 @@ def test_against_ab09id_larger(method):
 @pytest.mark.parametrize("discrete", [False, True])
 @pytest.mark.parametrize("method", ["enns", "enhanced"])
 def test_given_weight_schur_forms_give_the_same_result(discrete, method):
-    """The core reuses a given Schur form of a weight (input and output side, the
-    output one flipped for the dual): the same Hankel values and reduced model as
-    when it computes the form itself, and AB09ID's values."""
+    """A given Schur form of each weight gives the same result as none.
+
+    The core reuses it (the output one flipped for the dual): the same Hankel
+    values and reduced model as when it computes the form itself, and AB09ID's.
+    """
     from gramian import _core, linalg
 
     g, wi, wo = problem(5, discrete)

@@ -45,9 +45,11 @@ def _tuple(s: StateSpace):
 
 
 def _closed_loop(plant: StateSpace, controller: StateSpace):
-    """``(W, (T, Z), poles, stable)`` of the loop ``u = −K y`` (Table IV.2): the
-    weighting, the real Schur form of its ``A`` (the closed-loop matrix), its
-    eigenvalues and their stability, from one Schur form in the core."""
+    """Return ``(W, (T, Z), poles, stable)`` of the loop ``u = −K y`` (Table IV.2).
+
+    The weighting, the real Schur form of its ``A`` (the closed-loop matrix), its
+    eigenvalues and their stability, from one Schur form in the core.
+    """
     w, t, z, poles, stable = _core.closed_loop(_tuple(plant), _tuple(controller),
                                               plant.dt is not None)
     return StateSpace(*w, dt=plant.dt), (t, z), poles, stable
@@ -93,8 +95,8 @@ def compensator_reduction(plant, controller, order, *, uncertainty="input",
         ``hsv`` = weighted singular values, ``method`` =
         ``'compensator_reduction/<method>'``), with in ``info`` additionally
         ``E_inf`` (the L∞ norm, as :func:`weighted_error` computes it, to
-        1e-10 relative), ``E_inf_frequency``, ``closed_loop_stable``, ``closed_loop_poles`` (of ``G`` with ``K_r``) and
-        ``uncertainty``.
+        1e-10 relative), ``E_inf_frequency``, ``closed_loop_stable``,
+        ``closed_loop_poles`` (of ``G`` with ``K_r``) and ``uncertainty``.
 
     Raises
     ------

@@ -175,11 +175,13 @@ def frequency_weighted_bt(sys, order=None, *, input_weight=None, output_weight=N
 
 
 def _reduce(s, order, tol, wi, wo, method, equilibrate, schurs=(None, None)) -> Reduction:
-    """:func:`frequency_weighted_bt` of validated arguments (stable weights `wi`,
-    `wo` of matching dimensions or None): the stable path, or the split one when
-    the plant is unstable. `schurs` holds, for `wi` and `wo`, a real Schur form
-    ``(T, Z)`` of the weight's ``A`` that the caller has already (or None): the
-    core checks and reuses it instead of computing it again."""
+    """Run :func:`frequency_weighted_bt` on validated arguments.
+
+    `wi`, `wo` are stable weights of matching dimensions or None: the stable path,
+    or the split one when the plant is unstable. `schurs` holds, for `wi` and
+    `wo`, a real Schur form ``(T, Z)`` of the weight's ``A`` that the caller has
+    already (or None): the core checks and reuses it instead of computing it again.
+    """
     _check_method(method)
     name = f"frequency_weighted_bt/{method}"
     try:

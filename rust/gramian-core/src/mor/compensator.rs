@@ -322,8 +322,9 @@ mod tests {
             let g = system(9, m, p, discrete, &mut rng);
             let mut k = system(7, p, m, discrete, &mut rng);
             // A weak controller: the loop stays stable (the structured path).
-            k.2 *= 0.2;
-            k.3 *= 0.2;
+            k.1 *= 0.1;
+            k.2 *= 0.1;
+            k.3 *= 0.1;
             let kr = system(3, p, m, discrete, &mut rng);
             let cl = closed_loop(view(&g), view(&k), discrete, Par::Seq).unwrap();
             assert!(cl.stable);
