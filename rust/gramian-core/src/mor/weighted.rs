@@ -63,6 +63,7 @@
 //! | [`Variant::Enhanced`] | Varga–Anderson (2003); `AB09ID` (`JOBC = JOBO = 'E'`), `AB09IY` |
 //! | [`Variant::Wsl`] | Wang, Sreeram & Liu, IEEE TAC 44 (1999) |
 //! | [`weighted_balancer`] + [`Balancer::truncate`] | `AB09ID` (`JOB = 'B'`) |
+//! | [`weighted_balancer_schur`] | the same with a weight's Schur form given (`SB16AD`'s closed-loop weight, computed once by [`crate::mor::compensator`]) |
 
 use crate::error::{require_shape, require_square, require_system, GramianError, Result};
 use crate::linalg::hammarling::gramian_factors_schur;
