@@ -2,7 +2,7 @@
 //! Table IV.1): the closed loop and the reduction error on ONE real Schur form.
 //!
 //! For the loop `u = −K y` around the plant `G`, the weighting is
-//! `W = G (I + K G)⁻¹ = (I + G K)⁻¹ G` ([`interconnect::closed_loop_weighting`],
+//! `W = G (I + K G)⁻¹ = (I + G K)⁻¹ G` ([`crate::systems::interconnect::closed_loop_weighting`],
 //! states `[x_G; x_K]`, `A_w` the closed-loop matrix). [`closed_loop`] computes
 //! `W` and the real Schur form `A_w = Z_w T_w Z_wᵀ` once; the caller reuses that
 //! form for the loop's stability (the eigenvalues of `T_w`), for the weighted
@@ -79,7 +79,7 @@ pub fn poles_stable(poles: &[c64], discrete: bool) -> bool {
 ///
 /// Errors: `InvalidInput` for dimensions or non-finite entries and for an
 /// ill-posed loop (`I + D_K D_G` singular, see
-/// [`interconnect::closed_loop_weighting`]); `NoConvergence` from the Schur form.
+/// [`crate::systems::interconnect::closed_loop_weighting`]); `NoConvergence` from the Schur form.
 pub fn closed_loop(g: System<'_>, k: System<'_>, discrete: bool, par: Par) -> Result<ClosedLoop> {
     let g = System::new(g.a, g.b, g.c, g.d, "the plant")?;
     let k = System::new(k.a, k.b, k.c, k.d, "the controller")?;
