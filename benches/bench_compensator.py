@@ -11,7 +11,9 @@ closes the loop as ``u = +K_s y``), Enns' Gramians (``JOBC = JOBO = 'S'``),
 square-root BT, no equilibration. Our timing is the whole public call, which
 also computes ``info['E_inf']`` (an L∞ norm SB16AD does not compute) and the
 closed-loop poles; the reduction alone (weighting + ``frequency_weighted_bt``)
-is timed in a separate column. Best-of-N wall
+is timed in a separate column, and so is the real Schur form of the 400-state
+closed-loop matrix ``A_w`` (the yardstick: the call computes it once; ``×Schur`` =
+our full call / that time, meaningful also on a loaded machine). Best-of-N wall
 times, both sides interleaved; ratio = SB16AD time / gramian time (> 1: gramian
 is faster). Accuracy: largest relative difference of the weighted Hankel singular
 values above 1e-8·σ₁ (as in the issue). Pin the threads:
@@ -26,6 +28,7 @@ import scipy.linalg as sl
 from gramian import StateSpace, compensator_reduction, frequency_weighted_bt
 from gramian.benchmarks import stable_matrix
 from gramian.interconnect import closed_loop_weighting
+from gramian.linalg import schur
 
 
 def main(argv=None):
@@ -59,10 +62,12 @@ def main(argv=None):
     def reduction_only():  # the weighting and the weighted BT, no E_inf, no loop poles
         return frequency_weighted_bt(k, nr, input_weight=closed_loop_weighting(g, k))
 
-    best = {"ours": np.inf, "ref": np.inf, "red": np.inf}
+    a_w = closed_loop_weighting(g, k).A
+    best = {"ours": np.inf, "ref": np.inf, "red": np.inf, "schur": np.inf}
     outs = {}
     for _ in range(args.repeat):
-        for name, fn in (("ours", ours), ("ref", sb16ad), ("red", reduction_only)):
+        for name, fn in (("ours", ours), ("ref", sb16ad), ("red", reduction_only),
+                         ("schur", lambda: schur(a_w))):
             t0 = time.perf_counter()
             outs[name] = fn()
             best[name] = min(best[name], time.perf_counter() - t0)
@@ -70,10 +75,10 @@ def main(argv=None):
     keep = ref > 1e-8 * ref[0]
     diff = float(np.max(np.abs(red.hsv[keep] - ref[keep]) / ref[keep]))
     print(f"{'n':>6}{'gramian s':>11}{'SB16AD s':>10}{'ratio':>8}{'red. only s':>13}"
-          f"{'ratio':>8}{'hsv rel diff':>14}{'E_inf':>10}")
+          f"{'ratio':>8}{'hsv rel diff':>14}{'E_inf':>10}{'×Schur':>8}")
     print(f"{n:>6}{best['ours']:>11.3f}{best['ref']:>10.3f}{best['ref'] / best['ours']:>8.2f}"
           f"{best['red']:>13.3f}{best['ref'] / best['red']:>8.2f}{diff:>14.1e}"
-          f"{red.info['E_inf']:>10.2e}", flush=True)
+          f"{red.info['E_inf']:>10.2e}{best['ours'] / best['schur']:>8.2f}", flush=True)
 
 
 if __name__ == "__main__":

@@ -11,7 +11,8 @@ Timings are best-of-N wall times, gramian and AB09ID timed interleaved (one run
 of each per round, so that a change of machine load affects both); ratio =
 AB09ID time / gramian time (> 1: gramian is faster). Accuracy: the largest
 relative difference of the weighted Hankel singular values above 1e-10·σ₁ to
-AB09ID's. Pin the threads for comparable figures:
+AB09ID's. ``×Schur``: our time over that of the real Schur form of the plant's ``A``
+(the yardstick; the call computes it once). Pin the threads for comparable figures:
 ``RAYON_NUM_THREADS=2 OPENBLAS_NUM_THREADS=2``.
 """
 
@@ -21,6 +22,7 @@ import time
 import numpy as np
 from gramian import StateSpace, frequency_weighted_bt
 from gramian.benchmarks import stable_matrix
+from gramian.linalg import schur
 
 
 def weight(k, ports, rng):
@@ -52,14 +54,15 @@ def main(argv=None):
         return np.asarray(out[11][:n])
 
     print(f"{'method':<10}{'n':>6}  {'gramian s':>10}{'AB09ID s':>10}{'ratio':>8}"
-          f"{'hsv rel diff':>14}")
+          f"{'hsv rel diff':>14}{'×Schur':>8}")
     for method, job in (("enns", "S"), ("enhanced", "E")):
         ours = lambda: frequency_weighted_bt(g, nr, input_weight=wi, output_weight=wo,  # noqa: E731
                                              method=method, equilibrate=False)
-        best = {"ours": np.inf, "ref": np.inf}
+        best = {"ours": np.inf, "ref": np.inf, "schur": np.inf}
         outs = {}
         for _ in range(args.repeat):
-            for name, fn in (("ours", ours), ("ref", lambda: ab09id(job))):
+            for name, fn in (("ours", ours), ("ref", lambda: ab09id(job)),
+                             ("schur", lambda: schur(g.A))):
                 t0 = time.perf_counter()
                 outs[name] = fn()
                 best[name] = min(best[name], time.perf_counter() - t0)
@@ -67,7 +70,8 @@ def main(argv=None):
         keep = ref > 1e-10 * ref[0]
         diff = float(np.max(np.abs(outs["ours"].hsv[keep] - ref[keep]) / ref[keep]))
         print(f"{method:<10}{n:>6}  {best['ours']:>10.3f}{best['ref']:>10.3f}"
-              f"{best['ref'] / best['ours']:>8.2f}{diff:>14.1e}", flush=True)
+              f"{best['ref'] / best['ours']:>8.2f}{diff:>14.1e}"
+              f"{best['ours'] / best['schur']:>8.2f}", flush=True)
 
 
 if __name__ == "__main__":
