@@ -9,6 +9,7 @@ mod interconnect;
 mod linalg;
 mod plant;
 mod riccati;
+mod sign;
 mod systems;
 mod weighted;
 
@@ -24,5 +25,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     interconnect::register(m)?;
     weighted::register(m)?;
     plant::register(m)?;
+    sign::register(m)?;
     balance::register(m)
 }

@@ -9,6 +9,7 @@
 //! | [`lyapunov`] | continuous Lyapunov and Stein equations | `SB03MD` |
 //! | [`hammarling`] | Cholesky factors of Lyapunov/Stein solutions | `SB03OD` |
 //! | [`riccati`] | continuous and discrete algebraic Riccati equations | `SB02MD`, `SB02OD` |
+//! | [`sign`] | both Gramian factors by the matrix sign function (no Schur form) | MORLAB `ml_lyap_sgn` |
 //! | [`hamiltonian`] | eigenvalues of real Hamiltonian matrices | `MB03XD` |
 //! | [`threads`] | the thread-count policy (sequential below an order) | — |
 //!
@@ -19,6 +20,7 @@ pub mod hammarling;
 pub mod lyapunov;
 pub mod riccati;
 pub mod schur;
+pub mod sign;
 pub mod svd;
 pub mod sylvester;
 pub mod threads;

@@ -1,0 +1,556 @@
+//! Low-rank factors of both Gramians of a stable continuous-time system by the
+//! matrix sign function (the dual factored Newton iteration): no Schur form, only
+//! one LU-based inverse and a few products per step.
+//!
+//! For `A` Hurwitz, `B` n×m, `C` p×n, the Gramians solve
+//!
+//! ```text
+//! A P + P Aᵀ + B Bᵀ = 0        Aᵀ Q + Q A + Cᵀ C = 0
+//! ```
+//!
+//! and are returned as `P = R Rᵀ`, `Q = L Lᵀ` with thin factors `R` (n×r_c) and
+//! `L` (n×r_o) of numerical rank (the columns of `R` and `L` are orthogonal).
+//!
+//! # The iteration
+//!
+//! With `A₀ = A`, `B₀ = B`, `C₀ = C` and a scaling `c_k > 0`,
+//!
+//! ```text
+//! A_{k+1} = (A_k / c_k + c_k A_k⁻¹) / 2
+//! B_{k+1} = [B_k,  c_k A_k⁻¹ B_k] / √(2 c_k)
+//! C_{k+1} = [C_k;  c_k C_k A_k⁻¹] / √(2 c_k)
+//! ```
+//!
+//! One inverse `A_k⁻¹` (partial-pivoting LU) serves the three updates.
+//! Derivation of the constants: if `A_k P + P A_kᵀ + W_k = 0`, then
+//! `A_k⁻¹ P + P A_k⁻ᵀ = −A_k⁻¹ W_k A_k⁻ᵀ`, so `P` also solves the equation with
+//! `A_{k+1}` and `W_{k+1} = (W_k / c_k + c_k A_k⁻¹ W_k A_k⁻ᵀ) / 2`, which is
+//! `B_{k+1} B_{k+1}ᵀ` for `W_k = B_k B_kᵀ`. The iterates `A_k` converge
+//! (quadratically, Roberts 1980) to `sign(A) = −I`; in the limit `−2P + W_∞ = 0`,
+//! i.e. `P = B_∞ B_∞ᵀ / 2`, so `R = B_∞ / √2`, and likewise `L = C_∞ᵀ / √2`.
+//! More precisely `W_k / 2 − P = −((A_k + I) P + P (A_k + I)ᵀ) / 2`, so the
+//! relative error of `R Rᵀ` is at most about `‖A_k + I‖₂`.
+//!
+//! * **Rank compression.** Each step doubles the columns of the factors; they are
+//!   compressed after every step: `Z = Q T` (thin QR), `T = U Σ Vᵀ` (SVD of the
+//!   small triangle), `Z ← Q U₁ Σ₁` keeping the singular values
+//!   `σᵢ > τ σ₁`, `τ = 10⁻⁴ √(n ε)` by default ([`SignOptions::compression`] is
+//!   the multiple of `√(n ε)`). `Z Zᵀ` changes by at most `τ² ‖Z‖₂²` (relative
+//!   `≈ 10⁻⁸ n ε` in `P`: far below rounding). MORLAB uses `10⁻² √(n ε)`.
+//! * **Scaling.** Frobenius-norm scaling `c_k = √(‖A_k‖_F / ‖A_k⁻¹‖_F)` (so that
+//!   `A_k / c_k` and `c_k A_k⁻¹` have the same norm; Byers' `√(‖A⁻¹‖/‖A‖)` for the
+//!   convention `(γ A + (γ A)⁻¹) / 2`, `γ = 1/c`) while
+//!   `‖A_k + I‖_F > 10⁻² ‖A_k‖_F`, then `c_k = 1` (plain quadratic Newton).
+//! * **Stopping.** The iteration has converged when
+//!   `‖A_k + I‖_F ≤ tol ‖A_k‖_F` ([`SignOptions::tol`], default `10⁻⁶`); it then
+//!   takes [`SignOptions::extra_steps`] more steps (default 2; quadratic
+//!   convergence brings `10⁻⁶` to rounding level in two), cut short once
+//!   `‖A_k + I‖_F ≤ 10 n ε ‖A_k‖_F`.
+//!
+//! # Certification
+//!
+//! The result is accepted only when every check passes; otherwise
+//! [`SignInfo::failure`] says why and the caller falls back to the Schur path
+//! ([`crate::linalg::hammarling`]), which is always accurate:
+//!
+//! * every `A_k` well conditioned: `1 / (‖A_k‖₁ ‖A_k⁻¹‖₁) ≥ rcond_min` (default
+//!   `√ε`), computed exactly from the inverse; an eigenvalue close to the
+//!   imaginary axis (relative to `‖A‖`) or a defective one there fails this;
+//! * no stagnation: once `‖A_k + I‖_F ≤ 10⁻² ‖A_k‖_F` each step must at least halve
+//!   it until `tol` is reached;
+//! * convergence to `−I`: iterates that settle (`‖A_{k+1} − A_k‖_F ≤ 10⁻⁸ ‖A_k‖_F`)
+//!   elsewhere mean eigenvalues in the closed right half-plane;
+//! * at most [`SignOptions::max_iter`] steps (default 50);
+//! * the relative Lyapunov residuals
+//!   `ρ_P = ‖A P + P Aᵀ + B Bᵀ‖_F / (2 ‖A‖_F ‖P‖_F + ‖B Bᵀ‖_F)` and the dual
+//!   `ρ_Q` at most [`SignOptions::residual_max`] (default `10⁻¹¹`, a bound the
+//!   Schur path meets on the test suites by two orders of magnitude, see the
+//!   tests).
+//!
+//! The residual is computed in factored form: with `α = ‖A R‖_F / ‖R‖_F`,
+//! `M = [A R / √α, √α R, B] = Q T` (thin QR) and
+//! `A R Rᵀ + R Rᵀ Aᵀ + B Bᵀ = M J Mᵀ`, `J = [[0, I, 0], [I, 0, 0], [0, 0, I]]`,
+//! so `ρ_P` needs only `‖T J Tᵀ‖_F` (`(2r+m)²` entries; the scaling by `α`
+//! balances the two blocks so the rounding of the QR stays at
+//! `ε ‖A‖ ‖P‖`). When `2r + m ≥ n` the n×n residual is formed instead (cheaper).
+//!
+//! | here | published / software counterpart |
+//! | --- | --- |
+//! | the sign iteration with scaling | Roberts 1980 (Int. J. Control 32); Byers 1987 (scaling) |
+//! | factored Lyapunov solver, column compression | Benner, Quintana-Ortí 1999; Benner, Claver, Quintana-Ortí 1998 |
+//! | dual iteration for both Gramians, balanced truncation | Benner, Quintana-Ortí, Quintana-Ortí 2000 |
+//! | [`gramian_factors_sign`] | MORLAB `ml_lyap_sgn` / `ml_lyapdl_sgn` (continuous case) |
+//! | the inverse | LAPACK `dgetrf` + `dgetri` |
+
+use crate::error::{require_shape, require_square, GramianError, Result};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::lu::partial_pivoting::{factor as lu, inverse as lu_inverse};
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatRef, Par};
+use std::fmt;
+
+/// Tuning of [`gramian_factors_sign`]; see the module documentation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SignOptions {
+    /// Converged when `‖A_k + I‖_F ≤ tol ‖A_k‖_F`.
+    pub tol: f64,
+    /// Steps taken after convergence (cut short at rounding level).
+    pub extra_steps: usize,
+    /// Maximum number of steps.
+    pub max_iter: usize,
+    /// Compression tolerance as a multiple of `√(n ε)` (relative to the largest
+    /// singular value of the factor).
+    pub compression: f64,
+    /// Smallest accepted reciprocal 1-norm condition number of an iterate.
+    pub rcond_min: f64,
+    /// Largest accepted relative Lyapunov residual.
+    pub residual_max: f64,
+}
+
+impl Default for SignOptions {
+    fn default() -> Self {
+        Self {
+            tol: 1e-6,
+            extra_steps: 2,
+            max_iter: 50,
+            compression: 1e-4,
+            rcond_min: f64::EPSILON.sqrt(),
+            residual_max: 1e-11,
+        }
+    }
+}
+
+/// Why a sign-function solve was not accepted (the caller falls back to the
+/// Schur path).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum SignFailure {
+    /// The iterate of `step` (0 = `A` itself) has reciprocal condition number
+    /// `rcond` below the threshold (0: singular): an eigenvalue of `A` is close to
+    /// the imaginary axis, relative to `‖A‖`.
+    IllConditioned { step: usize, rcond: f64 },
+    /// `‖A_k + I‖_F / ‖A_k‖_F` stopped decreasing at `distance`.
+    Stagnation { step: usize, distance: f64 },
+    /// The iterates settled at a matrix other than `−I` (`distance` from it):
+    /// `A` has eigenvalues in the closed right half-plane.
+    WrongSign { step: usize, distance: f64 },
+    /// The factors of `step` overflowed.
+    Breakdown { step: usize },
+    /// No convergence within the maximum number of steps.
+    IterationLimit { steps: usize, distance: f64 },
+    /// Converged, but a relative Lyapunov residual is above the threshold.
+    Residual {
+        controllability: f64,
+        observability: f64,
+    },
+}
+
+impl fmt::Display for SignFailure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            SignFailure::IllConditioned { step, rcond } => write!(
+                f,
+                "sign iteration: iterate {step} is singular or ill-conditioned (reciprocal condition number {rcond:.1e}); A has an eigenvalue close to the imaginary axis"
+            ),
+            SignFailure::Stagnation { step, distance } => write!(
+                f,
+                "sign iteration stagnated at step {step} (||A_k + I||_F / ||A_k||_F = {distance:.1e})"
+            ),
+            SignFailure::WrongSign { step, distance } => write!(
+                f,
+                "sign iteration converged at step {step} to a sign other than -I (distance {distance:.1e}); A is not Hurwitz"
+            ),
+            SignFailure::Breakdown { step } => {
+                write!(f, "sign iteration: the factors overflowed at step {step}")
+            }
+            SignFailure::IterationLimit { steps, distance } => write!(
+                f,
+                "sign iteration did not converge in {steps} steps (||A_k + I||_F / ||A_k||_F = {distance:.1e})"
+            ),
+            SignFailure::Residual {
+                controllability,
+                observability,
+            } => write!(
+                f,
+                "sign iteration: relative Lyapunov residuals {controllability:.1e} (controllability), {observability:.1e} (observability) above the threshold"
+            ),
+        }
+    }
+}
+
+/// What the iteration did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SignInfo {
+    /// Number of steps (inverses) taken.
+    pub iterations: usize,
+    /// Final `‖A_k + I‖_F / ‖A_k‖_F`.
+    pub distance: f64,
+    /// Smallest reciprocal condition number of the iterates.
+    pub rcond: f64,
+    /// Relative residuals `ρ_P`, `ρ_Q` (see the module documentation); NaN
+    /// when the iteration gave up before convergence.
+    pub residual_c: f64,
+    pub residual_o: f64,
+    /// Largest column counts of the factors during the iteration.
+    pub max_rank_c: usize,
+    pub max_rank_o: usize,
+    /// `None` when the result is certified.
+    pub failure: Option<SignFailure>,
+}
+
+/// `P = R Rᵀ`, `Q = L Lᵀ` and how they were obtained.
+#[derive(Debug, Clone)]
+pub struct SignFactors {
+    /// n×r_c, orthogonal columns.
+    pub r: Mat<f64>,
+    /// n×r_o, orthogonal columns.
+    pub l: Mat<f64>,
+    pub info: SignInfo,
+}
+
+impl SignFactors {
+    /// True when every check of the module documentation passed.
+    pub fn is_certified(&self) -> bool {
+        self.info.failure.is_none()
+    }
+
+    /// `self` if certified, else [`GramianError::NoConvergence`] (or
+    /// [`GramianError::Singular`] for an ill-conditioned iterate) with the reason.
+    pub fn certified(self) -> Result<Self> {
+        match self.info.failure {
+            None => Ok(self),
+            Some(f @ SignFailure::IllConditioned { .. }) => {
+                Err(GramianError::Singular(f.to_string()))
+            }
+            Some(f) => Err(GramianError::NoConvergence(f.to_string())),
+        }
+    }
+}
+
+/// Gramian factors of the stable continuous-time `(A, B, C)` by the dual
+/// factored sign iteration (see the module documentation): `P = R Rᵀ` with
+/// `A P + P Aᵀ + B Bᵀ = 0` and `Q = L Lᵀ` with `Aᵀ Q + Q A + Cᵀ C = 0`.
+///
+/// `a` n×n, `b` n×m, `c` p×n (any n, m, p ≥ 0). Fails only on bad input (shapes,
+/// non-finite entries); a numerical failure is reported in
+/// [`SignInfo::failure`] with the factors as far as they got (not to be used:
+/// see [`SignFactors::certified`]).
+pub fn gramian_factors_sign(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+    par: Par,
+    opts: &SignOptions,
+) -> Result<SignFactors> {
+    let n = require_square(a, "a")?;
+    require_shape(b, n, b.ncols(), "b")?;
+    require_shape(c, c.nrows(), n, "c")?;
+    for (x, name) in [(a, "a"), (b, "b"), (c, "c")] {
+        require_finite(x, name)?;
+    }
+    let nf = n as f64;
+    let eps = f64::EPSILON;
+    let tau = opts.compression * (nf * eps).sqrt();
+    let mut info = SignInfo {
+        iterations: 0,
+        distance: 0.0,
+        rcond: 1.0,
+        residual_c: 0.0,
+        residual_o: 0.0,
+        max_rank_c: 0,
+        max_rank_o: 0,
+        failure: None,
+    };
+    if n == 0 {
+        return Ok(SignFactors {
+            r: Mat::zeros(0, 0),
+            l: Mat::zeros(0, 0),
+            info,
+        });
+    }
+    let mut ak = a.to_owned();
+    let mut r = compress(b.to_owned(), tau, par)?;
+    let mut l = compress(c.transpose().to_owned(), tau, par)?;
+    info.max_rank_c = r.ncols();
+    info.max_rank_o = l.ncols();
+    info.distance = distance_to_minus_identity(ak.as_ref());
+    let mut scaling = true;
+    let mut converged = false;
+    let mut extra = 0;
+    let mut failure = None;
+    let rounding = 10.0 * nf * eps;
+    loop {
+        if info.iterations == opts.max_iter {
+            failure = Some(SignFailure::IterationLimit {
+                steps: info.iterations,
+                distance: info.distance,
+            });
+            break;
+        }
+        let step = info.iterations;
+        let inv = match inverse(ak.as_ref(), par) {
+            Some(inv) => inv,
+            None => {
+                failure = Some(SignFailure::IllConditioned { step, rcond: 0.0 });
+                break;
+            }
+        };
+        let rcond = 1.0 / (norm1(ak.as_ref()) * norm1(inv.as_ref()));
+        info.rcond = info.rcond.min(rcond);
+        if !(rcond >= opts.rcond_min) {
+            failure = Some(SignFailure::IllConditioned { step, rcond });
+            break;
+        }
+        let ck = if scaling {
+            (ak.norm_l2() / inv.norm_l2()).sqrt()
+        } else {
+            1.0
+        };
+        let s = 1.0 / (2.0 * ck).sqrt();
+        // [Z, c A⁻¹ Z] / √(2c) for R, [Z, c A⁻ᵀ Z] / √(2c) for L = Cᵀ.
+        let extend = |z: &Mat<f64>, op: MatRef<'_, f64>| {
+            let k = z.ncols();
+            let mut w = Mat::<f64>::zeros(n, 2 * k);
+            w.as_mut().subcols_mut(0, k).copy_from(z.as_ref());
+            matmul(
+                w.as_mut().subcols_mut(k, k),
+                Accum::Replace,
+                op,
+                z.as_ref(),
+                ck,
+                par,
+            );
+            w *= faer::Scale(s);
+            w
+        };
+        let (wr, wl) = (extend(&r, inv.as_ref()), extend(&l, inv.transpose()));
+        if !(wr.norm_l2().is_finite() && wl.norm_l2().is_finite()) {
+            failure = Some(SignFailure::Breakdown { step });
+            break;
+        }
+        r = compress(wr, tau, par)?;
+        l = compress(wl, tau, par)?;
+        info.max_rank_c = info.max_rank_c.max(r.ncols());
+        info.max_rank_o = info.max_rank_o.max(l.ncols());
+        // A_{k+1} = (A_k / c + c A_k⁻¹) / 2, and its change.
+        let mut next = Mat::<f64>::from_fn(n, n, |i, j| 0.5 * (ak[(i, j)] / ck + ck * inv[(i, j)]));
+        let change = {
+            let mut d = next.clone();
+            d -= &ak;
+            d.norm_l2() / next.norm_l2()
+        };
+        std::mem::swap(&mut ak, &mut next);
+        drop(next);
+        let previous = info.distance;
+        info.distance = distance_to_minus_identity(ak.as_ref());
+        info.iterations += 1;
+        if !info.distance.is_finite() {
+            failure = Some(SignFailure::IllConditioned { step, rcond: 0.0 });
+            break;
+        }
+        if info.distance <= 1e-2 {
+            scaling = false;
+        }
+        if converged {
+            extra += 1;
+            if extra >= opts.extra_steps || info.distance <= rounding {
+                break;
+            }
+            continue;
+        }
+        if info.distance <= opts.tol {
+            converged = true;
+            if opts.extra_steps == 0 || info.distance <= rounding {
+                break;
+            }
+            continue;
+        }
+        if change <= 1e-8 {
+            failure = Some(SignFailure::WrongSign {
+                step: info.iterations,
+                distance: info.distance,
+            });
+            break;
+        }
+        if previous <= 1e-2 && info.distance > 0.5 * previous {
+            failure = Some(SignFailure::Stagnation {
+                step: info.iterations,
+                distance: info.distance,
+            });
+            break;
+        }
+    }
+    drop(ak);
+    let half = faer::Scale(std::f64::consts::FRAC_1_SQRT_2);
+    r *= half;
+    l *= half;
+    if failure.is_none() {
+        info.residual_c = lyapunov_residual(a, r.as_ref(), b, par);
+        info.residual_o = lyapunov_residual(a.transpose(), l.as_ref(), c.transpose(), par);
+        let worst = info.residual_c.max(info.residual_o);
+        if !(worst <= opts.residual_max) {
+            failure = Some(SignFailure::Residual {
+                controllability: info.residual_c,
+                observability: info.residual_o,
+            });
+        }
+    } else {
+        info.residual_c = f64::NAN;
+        info.residual_o = f64::NAN;
+    }
+    info.failure = failure;
+    Ok(SignFactors { r, l, info })
+}
+
+/// `‖A + I‖_F / ‖A‖_F`.
+fn distance_to_minus_identity(a: MatRef<'_, f64>) -> f64 {
+    let n = a.nrows();
+    let mut d = a.to_owned();
+    for i in 0..n {
+        d[(i, i)] += 1.0;
+    }
+    d.norm_l2() / a.norm_l2()
+}
+
+/// `A⁻¹` by partial-pivoting LU; `None` when a pivot is zero or the inverse
+/// overflows. Needs `n ≥ 1`.
+fn inverse(a: MatRef<'_, f64>, par: Par) -> Option<Mat<f64>> {
+    let n = a.nrows();
+    let mut factors = a.to_owned();
+    let mut perm = vec![0usize; n];
+    let mut perm_inv = vec![0usize; n];
+    let mut mem = MemBuffer::new(
+        lu::lu_in_place_scratch::<usize, f64>(n, n, par, Default::default())
+            .or(lu_inverse::inverse_scratch::<usize, f64>(n, par)),
+    );
+    let (_, p) = lu::lu_in_place(
+        factors.as_mut(),
+        &mut perm,
+        &mut perm_inv,
+        par,
+        MemStack::new(&mut mem),
+        Default::default(),
+    );
+    if (0..n).any(|i| factors[(i, i)] == 0.0) {
+        return None;
+    }
+    let mut inv = Mat::<f64>::zeros(n, n);
+    // `inverse` reads the strictly lower part of its `L` argument (unit
+    // diagonal implied) and the upper triangle of `U`: both live in `factors`.
+    lu_inverse::inverse(
+        inv.as_mut(),
+        factors.as_ref(),
+        factors.as_ref(),
+        p,
+        par,
+        MemStack::new(&mut mem),
+    );
+    inv.norm_l2().is_finite().then_some(inv)
+}
+
+/// 1-norm (largest absolute column sum).
+fn norm1(a: MatRef<'_, f64>) -> f64 {
+    (0..a.ncols())
+        .map(|j| (0..a.nrows()).map(|i| a[(i, j)].abs()).sum::<f64>())
+        .fold(0.0, f64::max)
+}
+
+/// Column compression of `Z` (n×k): `Z = Q T`, `T = U Σ Vᵀ`, returns `Q U₁ Σ₁`
+/// with the singular values `σᵢ > tau σ₁` (n×0 for `Z = 0`).
+fn compress(z: Mat<f64>, tau: f64, par: Par) -> Result<Mat<f64>> {
+    let (n, k) = z.shape();
+    if n == 0 || k == 0 {
+        return Ok(Mat::zeros(n, 0));
+    }
+    let qr = z.qr();
+    let t = qr.thin_R();
+    let svd = t.thin_svd().map_err(|_| {
+        GramianError::NoConvergence(
+            "sign iteration: the SVD in the factor compression did not converge".into(),
+        )
+    })?;
+    let sv = svd.S().column_vector();
+    let top = sv[0];
+    let keep = (0..sv.nrows())
+        .take_while(|&i| top > 0.0 && sv[i] > tau * top)
+        .count();
+    let q = qr.compute_thin_Q();
+    let us = Mat::<f64>::from_fn(t.nrows(), keep, |i, j| svd.U()[(i, j)] * sv[j]);
+    let mut out = Mat::<f64>::zeros(n, keep);
+    matmul(out.as_mut(), Accum::Replace, q.as_ref(), us.as_ref(), 1.0, par);
+    Ok(out)
+}
+
+/// `ρ = ‖op X + X opᵀ + F Fᵀ‖_F / (2 ‖op‖_F ‖X‖_F + ‖F Fᵀ‖_F)` for `X = Z Zᵀ`
+/// (see the module documentation for the factored form).
+pub(crate) fn lyapunov_residual(
+    op: MatRef<'_, f64>,
+    z: MatRef<'_, f64>,
+    f: MatRef<'_, f64>,
+    par: Par,
+) -> f64 {
+    let (n, k, m) = (z.nrows(), z.ncols(), f.ncols());
+    let gram = |x: MatRef<'_, f64>| {
+        let mut g = Mat::<f64>::zeros(x.ncols(), x.ncols());
+        matmul(g.as_mut(), Accum::Replace, x.transpose(), x, 1.0, par);
+        g
+    };
+    let (nx, nff) = (gram(z).norm_l2(), gram(f).norm_l2());
+    let scale = 2.0 * op.norm_l2() * nx + nff;
+    if !(scale > 0.0) {
+        return 0.0;
+    }
+    let mut az = Mat::<f64>::zeros(n, k);
+    matmul(az.as_mut(), Accum::Replace, op, z, 1.0, par);
+    let res = if 2 * k + m < n {
+        let alpha = if k > 0 && az.norm_l2() > 0.0 {
+            az.norm_l2() / z.norm_l2()
+        } else {
+            1.0
+        };
+        let (sa, sz) = (1.0 / alpha.sqrt(), alpha.sqrt());
+        let w = 2 * k + m;
+        let mmat = Mat::<f64>::from_fn(n, w, |i, j| {
+            if j < k {
+                sa * az[(i, j)]
+            } else if j < 2 * k {
+                sz * z[(i, j - k)]
+            } else {
+                f[(i, j - 2 * k)]
+            }
+        });
+        let qr = mmat.qr();
+        let t = qr.thin_R();
+        // T J Tᵀ = T₁ T₂ᵀ + T₂ T₁ᵀ + T₃ T₃ᵀ.
+        let (t1, t2, t3) = (t.subcols(0, k), t.subcols(k, k), t.subcols(2 * k, m));
+        let mut s = Mat::<f64>::zeros(t.nrows(), t.nrows());
+        matmul(s.as_mut(), Accum::Replace, t1, t2.transpose(), 1.0, par);
+        matmul(s.as_mut(), Accum::Add, t2, t1.transpose(), 1.0, par);
+        matmul(s.as_mut(), Accum::Add, t3, t3.transpose(), 1.0, par);
+        s.norm_l2()
+    } else {
+        let mut s = Mat::<f64>::zeros(n, n);
+        matmul(s.as_mut(), Accum::Replace, az.as_ref(), z.transpose(), 1.0, par);
+        matmul(s.as_mut(), Accum::Add, z, az.transpose(), 1.0, par);
+        matmul(s.as_mut(), Accum::Add, f, f.transpose(), 1.0, par);
+        s.norm_l2()
+    };
+    res / scale
+}
+
+fn require_finite(x: MatRef<'_, f64>, name: &str) -> Result<()> {
+    for j in 0..x.ncols() {
+        for i in 0..x.nrows() {
+            if !x[(i, j)].is_finite() {
+                return Err(GramianError::InvalidInput(format!(
+                    "{name} contains a non-finite entry at ({i}, {j})"
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+#[path = "sign_tests.rs"]
+mod tests;
