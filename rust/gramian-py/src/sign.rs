@@ -15,19 +15,24 @@ type Arr<'py> = Bound<'py, PyArray2<f64>>;
 /// `Q = L Lᵀ`; `info` holds `certified`, `reason` (None or the failure
 /// message), `failure` (None or its kind), `iterations`, `distance`, `rcond`,
 /// `residual_c`, `residual_o`, `rank_c`, `rank_o`, `max_rank_c`, `max_rank_o`.
+/// `max_iter` and `max_rank_ratio` override the core's defaults (tests).
 #[pyfunction]
-#[pyo3(signature = (a, b, c, max_iter=None))]
+#[pyo3(signature = (a, b, c, max_iter=None, max_rank_ratio=None))]
 fn gramian_factors_sign<'py>(
     py: Python<'py>,
     a: PyReadonlyArray2<'py, f64>,
     b: PyReadonlyArray2<'py, f64>,
     c: PyReadonlyArray2<'py, f64>,
     max_iter: Option<usize>,
+    max_rank_ratio: Option<f64>,
 ) -> PyResult<(Arr<'py>, Arr<'py>, Bound<'py, PyDict>)> {
     let (av, bv, cv) = (view(&a, "a")?, view(&b, "b")?, view(&c, "c")?);
     let mut opts = SignOptions::default();
     if let Some(k) = max_iter {
         opts.max_iter = k;
+    }
+    if let Some(x) = max_rank_ratio {
+        opts.max_rank_ratio = x;
     }
     let s = run(py, || factors(av, bv, cv, parallelism(av.nrows()), &opts))?;
     let info = PyDict::new(py);
@@ -54,6 +59,7 @@ fn kind(f: SignFailure) -> &'static str {
         SignFailure::Stagnation { .. } => "stagnation",
         SignFailure::WrongSign { .. } => "wrong_sign",
         SignFailure::Breakdown { .. } => "breakdown",
+        SignFailure::RankLimit { .. } => "rank_limit",
         SignFailure::IterationLimit { .. } => "iteration_limit",
         SignFailure::Residual { .. } => "residual",
         _ => "other",

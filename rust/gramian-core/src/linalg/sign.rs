@@ -61,6 +61,10 @@
 //! * convergence to `−I`: iterates that settle (`‖A_{k+1} − A_k‖_F ≤ 10⁻⁸ ‖A_k‖_F`)
 //!   elsewhere mean eigenvalues in the closed right half-plane;
 //! * at most [`SignOptions::max_iter`] steps (default 50);
+//! * factor ranks at most [`SignOptions::max_rank_ratio`]` · n` (default `n/2`;
+//!   never below `2(m + p)`): beyond, the QR and SVD of the `n × 2r` factors each
+//!   step cost more than the Schur form they replace (measured: the ISS 12A
+//!   model, n = 1412, ranks ≈ 1300, takes minutes), so the Schur path is used;
 //! * the relative Lyapunov residuals
 //!   `ρ_P = ‖A P + P Aᵀ + B Bᵀ‖_F / (2 ‖A‖_F ‖P‖_F + ‖B Bᵀ‖_F)` and the dual
 //!   `ρ_Q` at most [`SignOptions::residual_max`] (default `10⁻¹¹`, a bound the
@@ -105,6 +109,8 @@ pub struct SignOptions {
     pub rcond_min: f64,
     /// Largest accepted relative Lyapunov residual.
     pub residual_max: f64,
+    /// Largest accepted factor rank as a fraction of n.
+    pub max_rank_ratio: f64,
 }
 
 impl Default for SignOptions {
@@ -116,6 +122,7 @@ impl Default for SignOptions {
             compression: 1e-4,
             rcond_min: f64::EPSILON.sqrt(),
             residual_max: 1e-11,
+            max_rank_ratio: 0.5,
         }
     }
 }
@@ -134,6 +141,9 @@ pub enum SignFailure {
     /// The iterates settled at a matrix other than `−I` (`distance` from it):
     /// `A` has eigenvalues in the closed right half-plane.
     WrongSign { step: usize, distance: f64 },
+    /// A factor reached `rank` columns (more than the accepted fraction of n):
+    /// the compressions would cost more than a Schur form.
+    RankLimit { step: usize, rank: usize },
     /// The factors of `step` overflowed.
     Breakdown { step: usize },
     /// No convergence within the maximum number of steps.
@@ -159,6 +169,10 @@ impl fmt::Display for SignFailure {
             SignFailure::WrongSign { step, distance } => write!(
                 f,
                 "sign iteration converged at step {step} to a sign other than -I (distance {distance:.1e}); A is not Hurwitz"
+            ),
+            SignFailure::RankLimit { step, rank } => write!(
+                f,
+                "sign iteration: a Gramian factor reached rank {rank} at step {step}; the Schur path is cheaper for Gramians of high numerical rank"
             ),
             SignFailure::Breakdown { step } => {
                 write!(f, "sign iteration: the factors overflowed at step {step}")
@@ -332,6 +346,11 @@ pub fn gramian_factors_sign(
         l = compress(wl, tau, par)?;
         info.max_rank_c = info.max_rank_c.max(r.ncols());
         info.max_rank_o = info.max_rank_o.max(l.ncols());
+        let rank = r.ncols().max(l.ncols());
+        if rank as f64 > opts.max_rank_ratio * nf && rank > 2 * (b.ncols() + c.nrows()) {
+            failure = Some(SignFailure::RankLimit { step, rank });
+            break;
+        }
         // A_{k+1} = (A_k / c + c A_k⁻¹) / 2, and its change.
         let mut next = Mat::<f64>::from_fn(n, n, |i, j| 0.5 * (ak[(i, j)] / ck + ck * inv[(i, j)]));
         let change = {
@@ -477,7 +496,14 @@ fn compress(z: Mat<f64>, tau: f64, par: Par) -> Result<Mat<f64>> {
     let q = qr.compute_thin_Q();
     let us = Mat::<f64>::from_fn(t.nrows(), keep, |i, j| svd.U()[(i, j)] * sv[j]);
     let mut out = Mat::<f64>::zeros(n, keep);
-    matmul(out.as_mut(), Accum::Replace, q.as_ref(), us.as_ref(), 1.0, par);
+    matmul(
+        out.as_mut(),
+        Accum::Replace,
+        q.as_ref(),
+        us.as_ref(),
+        1.0,
+        par,
+    );
     Ok(out)
 }
 
@@ -530,7 +556,14 @@ pub(crate) fn lyapunov_residual(
         s.norm_l2()
     } else {
         let mut s = Mat::<f64>::zeros(n, n);
-        matmul(s.as_mut(), Accum::Replace, az.as_ref(), z.transpose(), 1.0, par);
+        matmul(
+            s.as_mut(),
+            Accum::Replace,
+            az.as_ref(),
+            z.transpose(),
+            1.0,
+            par,
+        );
         matmul(s.as_mut(), Accum::Add, z, az.transpose(), 1.0, par);
         matmul(s.as_mut(), Accum::Add, f, f.transpose(), 1.0, par);
         s.norm_l2()

@@ -57,14 +57,7 @@ fn rel(x: &Mat<f64>, y: &Mat<f64>) -> f64 {
 
 /// Compares with the Hammarling factors; returns (Gramian error, HSV error).
 fn compare(a: &Mat<f64>, b: &Mat<f64>, c: &Mat<f64>) -> (f64, f64, SignInfo) {
-    let s = gramian_factors_sign(
-        a.as_ref(),
-        b.as_ref(),
-        c.as_ref(),
-        Par::Seq,
-        &SignOptions::default(),
-    )
-    .unwrap();
+    let s = run(a, b, c);
     assert!(s.is_certified(), "{:?}", s.info);
     let lc = lyapunov_factor(a.as_ref(), b.as_ref(), false, Par::Seq).unwrap();
     let ct = c.transpose().to_owned();
@@ -74,7 +67,10 @@ fn compare(a: &Mat<f64>, b: &Mat<f64>, c: &Mat<f64>) -> (f64, f64, SignInfo) {
     let ps = mul(s.r.as_ref(), s.r.transpose());
     let qs = mul(s.l.as_ref(), s.l.transpose());
     let gram = rel(&ps, &p).max(rel(&qs, &q));
-    let (h, hs) = (hsv(lo.as_ref(), lc.as_ref()), hsv(s.l.as_ref(), s.r.as_ref()));
+    let (h, hs) = (
+        hsv(lo.as_ref(), lc.as_ref()),
+        hsv(s.l.as_ref(), s.r.as_ref()),
+    );
     let mut herr = 0.0f64;
     if let Some(&top) = h.first() {
         for (i, &v) in h.iter().enumerate() {
@@ -102,7 +98,10 @@ fn inverse_is_an_inverse() {
 fn agrees_with_hammarling_on_random_stable_systems() {
     let mut rng = StdRng::seed_from_u64(7);
     let mut worst = (0.0f64, 0.0f64, 0.0f64);
-    for (k, n) in [1usize, 2, 3, 5, 8, 17, 40, 64, 100, 200].into_iter().enumerate() {
+    for (k, n) in [1usize, 2, 3, 5, 8, 17, 40, 64, 100, 200]
+        .into_iter()
+        .enumerate()
+    {
         let (m, p) = (1 + k % 5, 1 + (k * 3) % 5);
         let a = stable(&mut rng, n);
         let b = randn(&mut rng, n, m);
@@ -145,12 +144,12 @@ fn agrees_with_hammarling_on_a_non_normal_matrix() {
         std::cmp::Ordering::Greater => 0.0,
     });
     for d in [j, t] {
-    let a = similar(&mut rng, &d);
-    let b = randn(&mut rng, n, 2);
-    let c = randn(&mut rng, 3, n);
-    let (g, h, info) = compare(&a, &b, &c);
-    eprintln!("non-normal: Gramian error {g:.1e}, HSV error {h:.1e}, {info:?}");
-    assert!(g < 1e-9 && h < 1e-8, "{g:.1e} {h:.1e}");
+        let a = similar(&mut rng, &d);
+        let b = randn(&mut rng, n, 2);
+        let c = randn(&mut rng, 3, n);
+        let (g, h, info) = compare(&a, &b, &c);
+        eprintln!("non-normal: Gramian error {g:.1e}, HSV error {h:.1e}, {info:?}");
+        assert!(g < 1e-9 && h < 1e-8, "{g:.1e} {h:.1e}");
     }
 }
 
@@ -174,6 +173,7 @@ fn low_rank_factors_are_compressed() {
         &SignOptions::default(),
     )
     .unwrap();
+    assert!(s.is_certified(), "{:?}", s.info);
     assert!(s.r.ncols() < n / 2 && s.l.ncols() < n / 2, "{info:?}");
     // Orthogonal columns.
     let g = mul(s.r.transpose(), s.r.as_ref());
@@ -184,15 +184,34 @@ fn low_rank_factors_are_compressed() {
     }
 }
 
+/// The defaults without the rank limit (the accuracy is tested at every rank;
+/// `rank_limit_is_reported` tests the limit).
+fn any_rank() -> SignOptions {
+    SignOptions {
+        max_rank_ratio: f64::INFINITY,
+        ..SignOptions::default()
+    }
+}
+
 fn run(a: &Mat<f64>, b: &Mat<f64>, c: &Mat<f64>) -> SignFactors {
-    gramian_factors_sign(
-        a.as_ref(),
-        b.as_ref(),
-        c.as_ref(),
-        Par::Seq,
-        &SignOptions::default(),
-    )
-    .unwrap()
+    gramian_factors_sign(a.as_ref(), b.as_ref(), c.as_ref(), Par::Seq, &any_rank()).unwrap()
+}
+
+#[test]
+fn rank_limit_is_reported() {
+    let mut rng = StdRng::seed_from_u64(13);
+    let n = 40;
+    let a = stable(&mut rng, n);
+    let b = randn(&mut rng, n, 2);
+    let c = randn(&mut rng, 2, n);
+    let opts = SignOptions::default();
+    let s = gramian_factors_sign(a.as_ref(), b.as_ref(), c.as_ref(), Par::Seq, &opts).unwrap();
+    assert!(
+        matches!(s.info.failure, Some(SignFailure::RankLimit { rank, .. }) if rank > n / 2),
+        "{:?}",
+        s.info
+    );
+    assert!(s.certified().unwrap_err().to_string().contains("rank"));
 }
 
 /// `diag(head, −1, −2, …)` rotated by a random orthogonal matrix.
@@ -241,11 +260,14 @@ fn eigenvalue_near_the_axis_falls_back() {
     ));
     // a lightly damped pair −1e-9 ± i: every iterate is well conditioned
     // (A₁ ≈ −1e-9·I on that pair, rescaled by the next c_k); certified after
-    // many steps, and as accurate as the Schur path.
+    // many steps (28). The equation's condition number is at least
+    // 2‖A‖‖P‖/‖BBᵀ‖ ≈ 1e9, so both paths carry errors near 1e9·ε: they agree to
+    // about 1e-6 (not to the 1e-8 of the well-conditioned cases; open, see the
+    // report of issue 14).
     let a = with_head(&mut rng, &[[-1e-9, 1.0], [-1.0, -1e-9]], 2, n);
     let (g, h, info) = compare(&a, &b, &c);
     eprintln!("lightly damped: Gramian error {g:.1e}, HSV error {h:.1e}, {info:?}");
-    assert!(g < 1e-6 && h < 1e-6, "{g:.1e} {h:.1e}");
+    assert!(g < 1e-5 && h < 1e-5, "{g:.1e} {h:.1e}");
 }
 
 #[test]
@@ -274,7 +296,7 @@ fn iteration_limit_is_reported() {
     let c = randn(&mut rng, 1, n);
     let opts = SignOptions {
         max_iter: 1,
-        ..SignOptions::default()
+        ..any_rank()
     };
     let s = gramian_factors_sign(a.as_ref(), b.as_ref(), c.as_ref(), Par::Seq, &opts).unwrap();
     assert!(matches!(
@@ -345,7 +367,10 @@ fn factored_residual_matches_the_dense_one() {
     let ff = mul(f.as_ref(), f.transpose());
     let dense = res.norm_l2() / (2.0 * a.norm_l2() * x.norm_l2() + ff.norm_l2());
     let factored = lyapunov_residual(a.as_ref(), z.as_ref(), f.as_ref(), Par::Seq);
-    assert!((dense - factored).abs() <= 1e-12 * dense, "{dense} {factored}");
+    assert!(
+        (dense - factored).abs() <= 1e-12 * dense,
+        "{dense} {factored}"
+    );
     // 2k + m ≥ n: the dense branch
     let z = randn(&mut rng, n, 25);
     let x = mul(z.as_ref(), z.transpose());
@@ -354,5 +379,8 @@ fn factored_residual_matches_the_dense_one() {
     res += mul(f.as_ref(), f.transpose());
     let dense = res.norm_l2() / (2.0 * a.norm_l2() * x.norm_l2() + ff.norm_l2());
     let factored = lyapunov_residual(a.as_ref(), z.as_ref(), f.as_ref(), Par::Seq);
-    assert!((dense - factored).abs() <= 1e-12 * dense, "{dense} {factored}");
+    assert!(
+        (dense - factored).abs() <= 1e-12 * dense,
+        "{dense} {factored}"
+    );
 }
