@@ -311,7 +311,7 @@ pub fn gramian_factors_sign(
         };
         let rcond = 1.0 / (norm1(ak.as_ref()) * norm1(inv.as_ref()));
         info.rcond = info.rcond.min(rcond);
-        if !(rcond >= opts.rcond_min) {
+        if rcond.is_nan() || rcond < opts.rcond_min {
             failure = Some(SignFailure::IllConditioned { step, rcond });
             break;
         }
@@ -407,7 +407,7 @@ pub fn gramian_factors_sign(
         info.residual_c = lyapunov_residual(a, r.as_ref(), b, par);
         info.residual_o = lyapunov_residual(a.transpose(), l.as_ref(), c.transpose(), par);
         let worst = info.residual_c.max(info.residual_o);
-        if !(worst <= opts.residual_max) {
+        if worst.is_nan() || worst > opts.residual_max {
             failure = Some(SignFailure::Residual {
                 controllability: info.residual_c,
                 observability: info.residual_o,
@@ -523,7 +523,7 @@ pub(crate) fn lyapunov_residual(
     };
     let (nx, nff) = (gram(z).norm_l2(), gram(f).norm_l2());
     let scale = 2.0 * op.norm_l2() * nx + nff;
-    if !(scale > 0.0) {
+    if scale.is_nan() || scale <= 0.0 {
         return 0.0;
     }
     let mut az = Mat::<f64>::zeros(n, k);
