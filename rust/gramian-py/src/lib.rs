@@ -10,6 +10,7 @@ mod interconnect;
 mod linalg;
 mod plant;
 mod riccati;
+mod sign;
 mod systems;
 mod weighted;
 
@@ -26,5 +27,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     weighted::register(m)?;
     plant::register(m)?;
     compensator::register(m)?;
+    sign::register(m)?;
     balance::register(m)
 }
