@@ -524,7 +524,11 @@ def sigma_max(values: np.ndarray) -> np.ndarray:
     """Largest singular value of each (p, m) matrix."""
     if values.shape[1] == 0 or values.shape[2] == 0:
         return np.zeros(values.shape[0])
-    return np.linalg.norm(values, ord=2, axis=(1, 2))
+    # a point on a pole (inf, or nan from inf · 0 in C (sI − A)⁻¹ B): G is infinite there
+    finite = np.isfinite(values).all(axis=(1, 2))
+    out = np.full(values.shape[0], np.inf)
+    out[finite] = np.linalg.norm(values[finite], ord=2, axis=(1, 2))
+    return out
 
 
 def axis_points(a: np.ndarray, dt, count: int = 400) -> np.ndarray:

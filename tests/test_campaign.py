@@ -17,6 +17,7 @@ from __future__ import annotations
 import json
 import os
 import sys
+import warnings
 
 import numpy as np
 import pytest
@@ -409,22 +410,38 @@ def test_riccati(data, discrete):
 # ================================================================== systems
 
 
-def _reference_hsv(case):
-    """Hankel singular values with scipy on a normalized, balanced copy of the system."""
+def _normalized_copy(case):
+    """`(A₁, B₁, C₁, ‖B‖, ‖C‖, ν)`: the system with A/ν (ν = ‖A‖ in continuous time, 1 in
+    discrete time), B/‖B‖, C/‖C‖, then balanced by a diagonal similarity (gebal, no
+    permutation): the well-scaled equivalent that scipy's and SLICOT's solvers, which do
+    not scale, need as references for invariant quantities."""
     a, b, c = case.A, case.B, case.C
     nb, nc = safe_norm(b), safe_norm(c)
-    if nb == 0 or nc == 0:
-        return np.zeros(case.n)
     nu = 1.0 if case.dt is not None else safe_norm(a)
+    if nb == 0 or nc == 0 or nu == 0 or case.n == 0:
+        return a, b, c, nb, nc, nu
     a1, b1, c1 = a / nu, b / nb, c / nc
     _, (sc, _) = sla.matrix_balance(a1, permute=False, separate=True)
-    a1, b1, c1 = a1 / sc[:, None] * sc[None, :], b1 / sc[:, None], c1 * sc[None, :]
-    if case.dt is None:
-        p = sla.solve_continuous_lyapunov(a1, -b1 @ b1.T)
-        qq = sla.solve_continuous_lyapunov(a1.T, -c1.T @ c1)
-    else:
-        p = sla.solve_discrete_lyapunov(a1, b1 @ b1.T)
-        qq = sla.solve_discrete_lyapunov(a1.T, c1.T @ c1)
+    return a1 / sc[:, None] * sc[None, :], b1 / sc[:, None], c1 * sc[None, :], nb, nc, nu
+
+
+def _reference_hsv(case):
+    """Hankel singular values with scipy on a normalized, balanced copy of the system
+    (None when scipy warns that it perturbed the equation to solve it)."""
+    a1, b1, c1, nb, nc, nu = _normalized_copy(case)
+    if nb == 0 or nc == 0:
+        return np.zeros(case.n)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        try:
+            if case.dt is None:
+                p = sla.solve_continuous_lyapunov(a1, -b1 @ b1.T)
+                qq = sla.solve_continuous_lyapunov(a1.T, -c1.T @ c1)
+            else:
+                p = sla.solve_discrete_lyapunov(a1, b1 @ b1.T)
+                qq = sla.solve_discrete_lyapunov(a1.T, c1.T @ c1)
+        except RuntimeWarning:  # scipy perturbed the equation: not a reference
+            return None
     hs = np.sort(np.sqrt(np.abs(np.linalg.eigvals(p @ qq))))[::-1]
     return hs * nb * nc / nu
 
@@ -446,8 +463,11 @@ def _slycot_hsv(case):
         return None
     f = lambda x: np.asfortranarray(x, dtype=float)
     try:
-        out = slycot.ab09ad("D" if case.dt is not None else "C", "B", "S", case.n, case.m, case.p,
-                            f(a / nu), f(b / nb), f(c / nc), nr=case.n)
+        with warnings.catch_warnings():
+            # "nr was set to the minimal order": the values are still all returned
+            warnings.simplefilter("ignore", slycot.exceptions.SlycotResultWarning)
+            out = slycot.ab09ad("D" if case.dt is not None else "C", "B", "S", case.n, case.m,
+                                case.p, f(a / nu), f(b / nb), f(c / nc), nr=case.n)
     except Exception:
         return None
     hs = np.zeros(case.n)
@@ -475,11 +495,12 @@ def test_hsv(case):
     assert values.shape == (case.n,) and np.all(values >= 0) and np.all(np.diff(values) <= 0)
     if case.kind == "random" and case.n:
         ref = _reference_hsv(case)
-        top = max(ref[0], 1e-300)
-        close = np.allclose(values, ref, rtol=1e-5, atol=1e-6 * top)
+        close = ref is not None and np.allclose(values, ref, rtol=1e-5,
+                                                atol=1e-6 * max(ref[0], 1e-300))
         if not close:
             alt = _slycot_hsv(case)
-            close = alt is not None and np.allclose(values, alt, rtol=1e-5, atol=1e-6 * top)
+            close = alt is not None and np.allclose(values, alt, rtol=1e-5,
+                                                    atol=1e-6 * max(alt[0], 1e-300))
         assert close, case.recipe
 
 
@@ -758,17 +779,42 @@ def test_h2_norm(case):
         assert res == np.inf, case.recipe
         return
     if case.kind == "random" and case.n and np.isfinite(res):
-        a, b, c = case.A, case.B, case.C
-        nb, nc = safe_norm(b) or 1.0, safe_norm(c) or 1.0
-        nu = 1.0 if case.dt is not None else safe_norm(a)
-        a1, b1, c1 = a / nu, b / nb, c / nc
-        if case.dt is None:
-            p = sla.solve_continuous_lyapunov(a1, -b1 @ b1.T)
-            h2 = np.sqrt(max(np.trace(c1 @ p @ c1.T), 0.0) / nu) * nb * nc
-        else:
-            p = sla.solve_discrete_lyapunov(a1, b1 @ b1.T)
-            h2 = np.sqrt(max(np.trace(c1 @ p @ c1.T), 0.0) * (nb * nc) ** 2 + safe_norm(case.D) ** 2)
-        assert res == pytest.approx(h2, rel=1e-6, abs=1e-12 * (nb * nc)), case.recipe
+        a1, b1, c1, nb, nc, nu = _normalized_copy(case)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            try:
+                if case.dt is None:
+                    p = sla.solve_continuous_lyapunov(a1, -b1 @ b1.T)
+                    h2 = np.sqrt(max(np.trace(c1 @ p @ c1.T), 0.0) / nu) * nb * nc
+                else:
+                    p = sla.solve_discrete_lyapunov(a1, b1 @ b1.T)
+                    h2 = np.hypot(np.sqrt(max(np.trace(c1 @ p @ c1.T), 0.0)) * nb * nc,
+                                  safe_norm(case.D))
+            except Warning:  # scipy says its solution is unreliable: not a reference
+                h2 = None
+        close = h2 is not None and res == pytest.approx(h2, rel=1e-6, abs=1e-12 * (nb * nc))
+        if not close:  # scipy's Lyapunov solution can be far off (e.g. a nilpotent integer A)
+            alt = _slycot_h2(a1, b1, c1, case)
+            if alt is not None:
+                alt = alt * nb * nc / np.sqrt(nu) if case.dt is None else \
+                    np.hypot(alt * nb * nc, safe_norm(case.D))
+            close = alt is not None and res == pytest.approx(alt, rel=1e-6, abs=1e-12 * (nb * nc))
+        assert close, case.recipe
+
+
+def _slycot_h2(a1, b1, c1, case):
+    """‖C₁ (sI − A₁)⁻¹ B₁‖₂ from SLICOT AB13BD (slycot), without D (None when absent or
+    it refuses); the caller rescales as for scipy's value."""
+    try:
+        import slycot
+    except ImportError:
+        return None
+    f = lambda x: np.asfortranarray(x, dtype=float)
+    try:
+        return float(slycot.ab13bd("D" if case.dt is not None else "C", "H", case.n, case.m,
+                                   case.p, f(a1), f(b1), f(c1), np.zeros((case.p, case.m))))
+    except Exception:
+        return None
 
 
 @campaign_settings()

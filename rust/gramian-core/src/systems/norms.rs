@@ -45,6 +45,8 @@
 use crate::error::{require_system, GramianError, Result};
 use crate::linalg::hamiltonian::{eigenvalues, squared_eigenvalues, Hamiltonian};
 use crate::linalg::schur::{blocks, real_schur};
+use crate::linalg::sylvester::scaling::scale_by_exponent;
+use crate::linalg::sylvester::Scalar;
 use crate::systems::bilinear::{bilinear, Direction};
 use crate::systems::equilibrate::{equilibrate_if_worthwhile, log2_norm, Scope};
 use crate::systems::frequency::TransferEvaluator;
@@ -874,20 +876,55 @@ fn hamiltonian_blocks(
     }
 }
 
-/// Largest singular value (0 for an empty matrix), real or complex.
-fn sigma_max<T: faer::traits::ComplexField<Real = f64>>(g: MatRef<'_, T>) -> f64 {
+/// Largest singular value (0 for an empty matrix), real or complex. Entries far
+/// from 1 (a static gain of 1e260, say) are scaled by a power of two first, so
+/// that the SVD neither overflows nor underflows.
+fn sigma_max<T: Scalar>(g: MatRef<'_, T>) -> f64 {
     if g.nrows() == 0 || g.ncols() == 0 {
         return 0.0;
     }
     if g.nrows() == 1 || g.ncols() == 1 {
         return g.norm_l2();
     }
-    g.singular_values().map(|s| s[0]).unwrap_or(f64::NAN)
+    let amax = g.norm_max();
+    if !amax.is_finite() || amax == 0.0 || (1e-150..=1e150).contains(&amax) {
+        return g.singular_values().map(|s| s[0]).unwrap_or(f64::NAN);
+    }
+    let k = amax.log2().round() as i32;
+    let mut x = g.to_owned();
+    scale_by_exponent(x.as_mut(), -k);
+    let top = x.singular_values().map(|s| s[0]).unwrap_or(f64::NAN);
+    let mut y = Mat::from_fn(1, 1, |_, _| top);
+    scale_by_exponent(y.as_mut(), k);
+    y[(0, 0)]
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn static_gain_far_from_one() {
+        // σ_max of [[3, 4], [0, 0]]·2^±900 is 5·2^±900 (no overflow in the SVD)
+        for k in [-900, 900] {
+            let s = 2f64.powi(k);
+            let d = Mat::from_fn(2, 2, |i, j| [[3.0, 4.0], [0.0, 0.0]][i][j] * s);
+            let (a, b, c) = (Mat::<f64>::zeros(0, 0), Mat::zeros(0, 2), Mat::zeros(2, 0));
+            let (norm, peak) = hinf_norm(
+                a.as_ref(),
+                b.as_ref(),
+                c.as_ref(),
+                d.as_ref(),
+                1e-10,
+                Par::Seq,
+            )
+            .unwrap();
+            assert!(
+                (norm / (5.0 * s) - 1.0).abs() < 1e-14 && peak == 0.0,
+                "{norm}"
+            );
+        }
+    }
 
     #[test]
     fn second_order_resonance() {
