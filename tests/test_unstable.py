@@ -368,3 +368,22 @@ def test_unknown_method_names_the_available_ones():
     g = gramian.StateSpace(np.diag([1.0, -1.0, -2.0]), np.ones((3, 1)), np.ones((1, 3)))
     with pytest.raises(ValueError, match="'bt', 'balfree', 'spa' or 'hna', got 'optimal'"):
         gramian.unstable_bt(g, 2, method="optimal")
+
+
+def test_stable_part_is_not_equilibrated_twice():
+    """Campaign case (10⁴ run): a defective discrete system, B ~ 1e32, C ~ 1e-75.
+    The first equilibration balances B against C; equilibrating the stable part again,
+    in its triangular Schur coordinates, spread the states over 1e28 and pushed the
+    coupling entries below the rounding of the diagonal: order 2 came back with a
+    grid error of 0.14 σ₁ against a bound of 1.4e-16 σ₁."""
+    from strategies import build_case, grid_error
+
+    c = build_case(seed=3, n=3, m=4, p=2, kind="defective", discrete=True,
+                   structure="unobservable", with_d=True, spread=1.191, exp_b=32, exp_c=-75,
+                   time_exp=32)
+    g = (c.A, c.B, c.C, c.D)
+    for method in ("bt", "balfree", "spa", "hna"):
+        red = gramian.unstable_bt(c.given, 2, method=method)
+        r = red.sys
+        err = grid_error(g, (r.A, r.B, r.C, r.D), c.dt)
+        assert err <= red.error_bound + 1e-12 * red.hsv[0], (method, err / red.hsv[0])

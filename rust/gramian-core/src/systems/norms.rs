@@ -880,21 +880,23 @@ fn hamiltonian_blocks(
 /// from 1 (a static gain of 1e260, say) are scaled by a power of two first, so
 /// that the SVD neither overflows nor underflows.
 fn sigma_max<T: Scalar>(g: MatRef<'_, T>) -> f64 {
+    fn unscaled<T: Scalar>(g: MatRef<'_, T>) -> f64 {
+        if g.nrows() == 1 || g.ncols() == 1 {
+            return g.norm_l2();
+        }
+        g.singular_values().map(|s| s[0]).unwrap_or(f64::NAN)
+    }
     if g.nrows() == 0 || g.ncols() == 0 {
         return 0.0;
     }
-    if g.nrows() == 1 || g.ncols() == 1 {
-        return g.norm_l2();
-    }
     let amax = g.norm_max();
     if !amax.is_finite() || amax == 0.0 || (1e-150..=1e150).contains(&amax) {
-        return g.singular_values().map(|s| s[0]).unwrap_or(f64::NAN);
+        return unscaled(g);
     }
     let k = amax.log2().round() as i32;
     let mut x = g.to_owned();
     scale_by_exponent(x.as_mut(), -k);
-    let top = x.singular_values().map(|s| s[0]).unwrap_or(f64::NAN);
-    let mut y = Mat::from_fn(1, 1, |_, _| top);
+    let mut y = Mat::from_fn(1, 1, |_, _| unscaled(x.as_ref()));
     scale_by_exponent(y.as_mut(), k);
     y[(0, 0)]
 }
@@ -905,24 +907,28 @@ mod tests {
 
     #[test]
     fn static_gain_far_from_one() {
-        // σ_max of [[3, 4], [0, 0]]·2^±900 is 5·2^±900 (no overflow in the SVD)
+        // σ_max of [[3, 4], [0, 0]]·2^±900 and of the row [3, 4]·2^±900 is 5·2^±900
+        // (no overflow in the SVD; faer's norm_l2 alone underflows at 2^-900)
         for k in [-900, 900] {
             let s = 2f64.powi(k);
-            let d = Mat::from_fn(2, 2, |i, j| [[3.0, 4.0], [0.0, 0.0]][i][j] * s);
-            let (a, b, c) = (Mat::<f64>::zeros(0, 0), Mat::zeros(0, 2), Mat::zeros(2, 0));
-            let (norm, peak) = hinf_norm(
-                a.as_ref(),
-                b.as_ref(),
-                c.as_ref(),
-                d.as_ref(),
-                1e-10,
-                Par::Seq,
-            )
-            .unwrap();
-            assert!(
-                (norm / (5.0 * s) - 1.0).abs() < 1e-14 && peak == 0.0,
-                "{norm}"
-            );
+            for rows in [1, 2] {
+                let d = Mat::from_fn(rows, 2, |i, j| [[3.0, 4.0], [0.0, 0.0]][i][j] * s);
+                let (a, b) = (Mat::<f64>::zeros(0, 0), Mat::zeros(0, 2));
+                let c = Mat::zeros(rows, 0);
+                let (norm, peak) = hinf_norm(
+                    a.as_ref(),
+                    b.as_ref(),
+                    c.as_ref(),
+                    d.as_ref(),
+                    1e-10,
+                    Par::Seq,
+                )
+                .unwrap();
+                assert!(
+                    (norm / (5.0 * s) - 1.0).abs() < 1e-14 && peak == 0.0,
+                    "{norm}"
+                );
+            }
         }
     }
 
