@@ -585,7 +585,8 @@ def is_stable(a: np.ndarray, dt, margin: float = 0.0) -> bool:
 
 
 def safe_norm(x) -> float:
-    """Frobenius norm without under/overflow of the squares."""
-    x = np.asarray(x)
-    big = float(np.abs(x).max()) if x.size else 0.0
-    return float(big * np.linalg.norm(x / big)) if big > 0 and np.isfinite(big) else big
+    """Frobenius norm without under/overflow of the squares (on the float64 moduli: a
+    complex or float32 array divided by a subnormal maximum would overflow)."""
+    mag = np.abs(np.asarray(x)).astype(np.float64)
+    big = float(mag.max()) if mag.size else 0.0
+    return float(big * np.linalg.norm(mag / big)) if big > 0 and np.isfinite(big) else big
