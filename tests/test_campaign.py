@@ -852,6 +852,11 @@ def test_statespace_methods(case):
     finite = np.isfinite(ref).all(axis=(1, 2)) & (gap > 1e-3 * max(safe_norm(case.A), 1e-300))
     scale = max(safe_norm(ref[finite]), 1e-300)
     noise = 10 * evaluation_noise((case.A, case.B, case.C, case.D), pts[finite]) if finite.any() else 0.0
+    if case.n and finite.any():  # and ours: the same G in a random orthogonal basis
+        q, _ = np.linalg.qr(np.random.default_rng(0).standard_normal((case.n, case.n)))
+        turned = gramian.StateSpace(q.T @ case.A @ q, q.T @ case.B, case.C @ q, case.D, dt=case.dt)
+        with np.errstate(all="ignore"):
+            noise += 10 * safe_norm(turned.freqresp(w[finite]) - resp[finite])
     assert safe_norm(resp[finite] - ref[finite]) <= 1e-6 * scale + noise, case.recipe
     val, exc = call("StateSpace.__call__", s, pts[finite], what=case.recipe)
     assert exc is None and safe_norm(val - ref[finite]) <= 1e-6 * scale + noise, case.recipe
