@@ -258,7 +258,8 @@ def test_lyapunov(data, discrete):
         def resid(x):
             return a @ x @ a.conj().T - x + q
         def scale(x):
-            return (safe_norm(a) ** 2 + 1) * safe_norm(x) + safe_norm(q)
+            with np.errstate(over="ignore"):  # float64, not Python floats: inf, no OverflowError
+                return (np.float64(safe_norm(a)) ** 2 + 1) * safe_norm(x) + safe_norm(q)
     else:
         name, fn, ref = ("linalg.solve_continuous_lyapunov", linalg.solve_continuous_lyapunov,
                          sla.solve_continuous_lyapunov)
@@ -275,8 +276,9 @@ def test_lyapunov(data, discrete):
             return _rel_residual_ok(resid(x), scale(x), n)
     if exc is not None:
         lam = np.linalg.eigvals(a) if n else np.zeros(0)
-        sep = (np.min(np.abs(1 - lam[:, None] * lam.conj()[None, :])) if discrete else
-               _separation(lam, lam.conj())) if n else np.inf
+        with np.errstate(over="ignore"):  # |λ| ≈ 1e200: 1 − λ μ̄ is (rightly) huge
+            sep = (np.min(np.abs(1 - lam[:, None] * lam.conj()[None, :])) if discrete else
+                   _separation(lam, lam.conj())) if n else np.inf
         near = sep <= 1e-6 * (1 if discrete else max(safe_norm(a), 1e-300))
         assert near or _justified_refusal(lambda: ref(a, q), good, None), (exc, sep)
         return

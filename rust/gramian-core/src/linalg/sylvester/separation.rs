@@ -36,12 +36,14 @@ pub(crate) fn fmt_c64(z: c64) -> String {
     }
 }
 
-/// The smallest divisor of a triangular equation and where it occurs.
+/// The smallest divisor of a triangular equation and where it occurs, both the
+/// divisor and the scale multiplied by one power of two `u` (so that neither
+/// overflows: at `‖T‖ ≈ ‖S‖ ≈ 1e160` the discrete scale `‖T‖ ‖S‖` is 1e320).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Separation {
-    /// Smallest `|λᵢ + conj(μⱼ)|` (continuous) or `|1 − λᵢ conj(μⱼ)|` (discrete).
+    /// `u ·` smallest `|λᵢ + conj(μⱼ)|` (continuous) or `|1 − λᵢ conj(μⱼ)|` (discrete).
     pub divisor: f64,
-    /// `max(‖T‖_F, ‖S‖_F)` (continuous) or `max(1, ‖T‖_F ‖S‖_F)` (discrete).
+    /// `u · max(‖T‖_F, ‖S‖_F)` (continuous) or `u · max(1, ‖T‖_F ‖S‖_F)` (discrete).
     pub scale: f64,
     /// The eigenvalues `(λ, μ)` of the smallest divisor.
     pub pair: (c64, c64),
@@ -73,24 +75,36 @@ pub(crate) fn estimate<S: Scalar>(
         return None;
     }
     let (nt, ns) = (t.norm_l2(), s.norm_l2());
-    let scale = match kind {
-        Kind::Continuous => nt.max(ns),
-        Kind::Discrete => (nt * ns).max(1.0),
+    // Powers of two: the products with them are exact. Continuous: u ≈ 1/max(‖T‖, ‖S‖);
+    // discrete: u = u_t u_s with u_t ≈ 1/‖T‖ when ‖T‖ > 1 (else 1), so that
+    // u (1 − λ μ̄) = u − (u_t λ)(u_s μ̄) has factors of modulus ≤ about 2.
+    let pow2 = |x: f64| {
+        if x > 0.0 {
+            power_of_two_scaling(x, 1.0)
+        } else {
+            1.0
+        }
     };
-    // A power of two: d·inv is exact, and d·inv ≤ about 2 in modulus.
-    let inv = if scale > 0.0 {
-        power_of_two_scaling(scale, 1.0)
-    } else {
-        1.0
+    let (ut, us) = match kind {
+        Kind::Continuous => (pow2(nt.max(ns)), 1.0),
+        Kind::Discrete => (
+            if nt > 1.0 { pow2(nt) } else { 1.0 },
+            if ns > 1.0 { pow2(ns) } else { 1.0 },
+        ),
+    };
+    let u = ut * us;
+    let scale = match kind {
+        Kind::Continuous => nt.max(ns) * u,
+        Kind::Discrete => u.max((nt * ut) * (ns * us)),
     };
     let (mut best, mut pair) = (f64::INFINITY, (lam[0], mu[0]));
     for &m in &mu {
         let mc = m.conj();
         for &l in &lam {
             let d = match kind {
-                Kind::Continuous => l + mc,
-                Kind::Discrete => c64::new(1.0, 0.0) - l * mc,
-            } * inv;
+                Kind::Continuous => (l + mc) * u,
+                Kind::Discrete => c64::new(u, 0.0) - (l * ut) * (mc * us),
+            };
             let d2 = d.re * d.re + d.im * d.im;
             // A NaN divisor is kept (and then refused by `check`).
             if (d2 < best || d2.is_nan()) && !best.is_nan() {
@@ -99,7 +113,7 @@ pub(crate) fn estimate<S: Scalar>(
         }
     }
     Some(Separation {
-        divisor: best.sqrt() / inv,
+        divisor: best.sqrt(),
         scale,
         pair,
     })
@@ -129,4 +143,39 @@ pub(crate) fn check<S: Scalar>(
         return Err(GramianError::Singular(describe(sep.pair.0, sep.pair.1)));
     }
     Ok(sep.rcond())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::Mat;
+
+    fn one(x: f64) -> Mat<f64> {
+        Mat::from_fn(1, 1, |_, _| x)
+    }
+
+    #[test]
+    fn discrete_scale_beyond_the_overflow_threshold() {
+        // 1 − λ μ̄ = 1 − 6e320: well separated, though λ μ̄ itself overflows
+        let (t, s) = (one(2e160), one(3e160));
+        let sep = estimate(t.as_ref(), s.as_ref(), Kind::Discrete).unwrap();
+        assert!((sep.rcond() - 1.0).abs() < 1e-12, "{}", sep.rcond());
+        let no = |_: c64, _: c64| String::new();
+        assert!(check(t.as_ref(), s.as_ref(), Kind::Discrete, &no).is_ok());
+        // and at λ μ̄ = 1 exactly (2^500 · 2^-500) the equation is refused
+        let (t, s) = (one(2f64.powi(500)), one(2f64.powi(-500)));
+        assert!(check(t.as_ref(), s.as_ref(), Kind::Discrete, &no).is_err());
+    }
+
+    #[test]
+    fn tiny_scales_keep_their_separation() {
+        let no = |_: c64, _: c64| String::new();
+        let (t, s) = (one(1e-200), one(2e-200));
+        let sep = estimate(t.as_ref(), s.as_ref(), Kind::Discrete).unwrap();
+        assert!((sep.rcond() - 1.0).abs() < 1e-12);
+        let sep = estimate(t.as_ref(), s.as_ref(), Kind::Continuous).unwrap();
+        assert!((sep.rcond() - 1.5).abs() < 1e-12, "{}", sep.rcond());
+        let (t, s) = (one(1e-200), one(-1e-200));
+        assert!(check(t.as_ref(), s.as_ref(), Kind::Continuous, &no).is_err());
+    }
 }
