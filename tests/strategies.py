@@ -524,7 +524,11 @@ def sigma_max(values: np.ndarray) -> np.ndarray:
     """Largest singular value of each (p, m) matrix."""
     if values.shape[1] == 0 or values.shape[2] == 0:
         return np.zeros(values.shape[0])
-    return np.linalg.norm(values, ord=2, axis=(1, 2))
+    # a point on a pole (inf, or nan from inf · 0 in C (sI − A)⁻¹ B): G is infinite there
+    finite = np.isfinite(values).all(axis=(1, 2))
+    out = np.full(values.shape[0], np.inf)
+    out[finite] = np.linalg.norm(values[finite], ord=2, axis=(1, 2))
+    return out
 
 
 def axis_points(a: np.ndarray, dt, count: int = 400) -> np.ndarray:
@@ -581,7 +585,8 @@ def is_stable(a: np.ndarray, dt, margin: float = 0.0) -> bool:
 
 
 def safe_norm(x) -> float:
-    """Frobenius norm without under/overflow of the squares."""
-    x = np.asarray(x)
-    big = float(np.abs(x).max()) if x.size else 0.0
-    return float(big * np.linalg.norm(x / big)) if big > 0 and np.isfinite(big) else big
+    """Frobenius norm without under/overflow of the squares (on the float64 moduli: a
+    complex or float32 array divided by a subnormal maximum would overflow)."""
+    mag = np.abs(np.asarray(x)).astype(np.float64)
+    big = float(mag.max()) if mag.size else 0.0
+    return float(big * np.linalg.norm(mag / big)) if big > 0 and np.isfinite(big) else big
