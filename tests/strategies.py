@@ -42,7 +42,7 @@ KNOWN_TINY_ENTRY = 1e-300
 #: Spread of the diagonal state scaling applied to systems given to the reductions
 #: (10^±s). At 1e±6 schur_bt returns unstable models and BT/HNA exceed their bounds
 #: (issue 9, helper A: balancing/equilibration inside every reduction).
-KNOWN_STATE_SCALING_SPREAD = 1e3  # lifted when the reductions equilibrate, issue 9
+KNOWN_STATE_SCALING_SPREAD = 1e6  # lifted when the reductions equilibrate, issue 9
 #: Complex matrices of the linear-algebra kernels stay below this scale: a complex
 #: 2×2 solve_discrete_lyapunov at 1e150 returns NaN without an exception, a complex
 #: 8×8 one at 1e89 returns X = 0 for Q ≠ 0 (scipy: residual at rounding level), the complex
@@ -384,6 +384,9 @@ class Case:
     kind: str
     args: tuple = ()
     recipe: str = ""
+    #: The diagonal state scaling d of the build (A = d⁻¹ A₀ d, B = d⁻¹ B₀, C = C₀ d), or
+    #: None: :meth:`unscaled` undoes it for references computed on the well-scaled system.
+    state_scaling: np.ndarray | None = None
 
     @property
     def n(self):
@@ -396,6 +399,16 @@ class Case:
     @property
     def p(self):
         return self.C.shape[0]
+
+    def unscaled(self):
+        """(A₀, B₀, C₀, D) = (d A d⁻¹, d B, C d⁻¹, D): the reference values with the state
+        scaling undone, an equivalent system (the same transfer function, Gramian
+        products and characteristic values up to similarity) in the well-scaled
+        coordinates of the build (each entry rounded once)."""
+        d = self.state_scaling
+        if d is None:
+            return self.A, self.B, self.C, self.D
+        return self.A * d[:, None] / d[None, :], self.B * d[:, None], self.C / d[None, :], self.D
 
     def system(self):
         """The reference system (float64 copies)."""
@@ -474,6 +487,7 @@ def build_case(*, seed, n, m, p, kind, discrete, structure="full", with_d=False,
         b, c = np.sqrt(alpha) * b, np.sqrt(alpha) * c
     b = b * 10.0**exp_b
     c = c * 10.0**exp_c
+    dscale = None
     if n and spread > 0:
         dscale = 10.0 ** rng.uniform(-spread, spread, n)
         a = a / dscale[:, None] * dscale[None, :]
@@ -487,6 +501,7 @@ def build_case(*, seed, n, m, p, kind, discrete, structure="full", with_d=False,
         b = rng.integers(-3, 4, (n, m)).astype(float)
         c = rng.integers(-3, 4, (p, n)).astype(float)
         d = rng.integers(-2, 3, (p, m)).astype(float) if with_d else np.zeros((p, m))
+        dscale = None
     args = tuple(layout(as_dtype(x, dtype), order) for x in (a, b, c, d))
     ref = tuple(np.asarray(x, dtype=np.float64) for x in args)
     if not all(np.isfinite(x).all() for x in ref):  # float32 overflow: use the float64 data
@@ -494,7 +509,8 @@ def build_case(*, seed, n, m, p, kind, discrete, structure="full", with_d=False,
     recipe = (f"build_case(seed={seed}, n={n}, m={m}, p={p}, kind={kind!r}, discrete={discrete}, "
               f"structure={structure!r}, with_d={with_d}, spread={spread}, exp_b={exp_b}, "
               f"exp_c={exp_c}, time_exp={time_exp}, dtype={dtype!r}, order={order!r})")
-    return Case(*ref, dt=1.0 if discrete else None, kind=kind, args=args, recipe=recipe)
+    return Case(*ref, dt=1.0 if discrete else None, kind=kind, args=args, recipe=recipe,
+                state_scaling=dscale)
 
 
 # ------------------------------------------------------------- references

@@ -601,27 +601,63 @@ def test_shifted_bt(data):
     assert err <= bound * (1 + 1e-6) + 1e-8 * size + noise, (err, bound, case.recipe)
 
 
-def _scipy_lqg(case):
-    a, b, c, d = case.A, case.B, case.C, case.D
+def _lqg_equations(case, rotate=False):
+    """The two LQG Riccati equations (A, B, Q, R) of `case` without cross terms, for scipy.
+
+    Built on the well-scaled coordinates of the build (:meth:`Case.unscaled`: the values
+    μ = √λ(XY) are invariant under a state transformation) and with the cross term
+    eliminated exactly rather than by the cancelling ``Q − S R⁻¹ Sᵀ``:
+    ``I − D (I + DᵀD)⁻¹ Dᵀ = (I + DDᵀ)⁻¹``, so the control equation is the one of
+    ``(A − B (I + DᵀD)⁻¹ DᵀC, B, Cᵀ (I + DDᵀ)⁻¹ C, I + DᵀD)`` and the filter equation
+    its dual (the same identity for the discrete equation, whose cross term is removed
+    by the same substitution). ``Q − S R⁻¹ Sᵀ`` loses about ε‖D‖² relative, 1e-6 at
+    ‖D‖ ≈ 1e5 (e.g. campaign recipe seed=51317090, D = 83890: scipy's μ₂ with the cross
+    term is 1.4e-5 off a 60-digit mpmath reference, ours 4e-7).
+    """
+    a, b, c, d = case.unscaled()
+    if rotate:  # the same system in a random orthogonal basis (see _lqg_reference)
+        q, _ = np.linalg.qr(np.random.default_rng(0).standard_normal((case.n, case.n)))
+        a, b, c = q.T @ a @ q, q.T @ b, c @ q
+    r_in = np.eye(case.m) + d.T @ d
+    r_out = np.eye(case.p) + d @ d.T
+
+    def whitened(r, x):  # r^{-1/2}-weighted Gram xᵀ r⁻¹ x, symmetric PSD by construction
+        w = sla.solve_triangular(np.linalg.cholesky(r), x, lower=True)
+        return w.T @ w
+
+    control = (a - b @ np.linalg.solve(r_in, d.T @ c), b, whitened(r_out, c), r_in)
+    filt = (a.T - c.T @ np.linalg.solve(r_out, d @ b.T), c.T, whitened(r_in, b.T), r_out)
+    return control, filt
+
+
+def _scipy_lqg(case, rotate=False):
     solve = sla.solve_discrete_are if case.dt is not None else sla.solve_continuous_are
-    x = solve(a, b, c.T @ c, np.eye(case.m) + d.T @ d, s=c.T @ d)
-    y = solve(a.T, c.T, b @ b.T, np.eye(case.p) + d @ d.T, s=b @ d.T)
+    (x, y) = (solve(*eq) for eq in _lqg_equations(case, rotate))
     return np.sort(np.sqrt(np.abs(np.linalg.eigvals(x @ y))))[::-1]
+
+
+def _lqg_reference(case):
+    """(μ², its uncertainty): scipy's squared characteristic values on the well-scaled
+    system, and how far they move when scipy solves the same equations in a random
+    orthogonal basis (a normwise perturbation of the data at rounding level, the
+    backward error of any stable method; cf. :func:`evaluation_noise`). Where μ is
+    itself that ill conditioned no solver can be held closer: e.g. recipe seed=51317090
+    (D = 83890) moves μ₃ by 4e-5 relative between its two float64 roundings
+    (scaled/unscaled), 60-digit mpmath solves of each."""
+    mu2 = _scipy_lqg(case) ** 2
+    return mu2, np.abs(_scipy_lqg(case, rotate=True) ** 2 - mu2)
 
 
 def _scipy_lqg_ok(case):
     """Whether scipy finds accurate stabilizing solutions of both LQG Riccati equations."""
-    a, b, c, d = case.A, case.B, case.C, case.D
     discrete = case.dt is not None
     solve = sla.solve_discrete_are if discrete else sla.solve_continuous_are
-    pairs = [(a, b, c.T @ c, np.eye(case.m) + d.T @ d, c.T @ d),
-             (a.T, c.T, b @ b.T, np.eye(case.p) + d @ d.T, b @ d.T)]
-    for aa, bb, qq, rr, ss in pairs:
+    for aa, bb, qq, rr in _lqg_equations(case):
         try:
-            x = solve(aa, bb, qq, rr, s=ss)
+            x = solve(aa, bb, qq, rr)
         except Exception:
             return False
-        ok, stab = _care_check(aa, bb, qq, rr, None, ss, x, discrete, BOUNDARY_MARGIN)
+        ok, stab = _care_check(aa, bb, qq, rr, None, None, x, discrete, BOUNDARY_MARGIN)
         if not (ok and stab):
             return False
     return True
@@ -640,16 +676,10 @@ def test_lqg_bt(data):
             assert not _scipy_lqg_ok(case), (exc, case.recipe)  # scipy cannot solve it either
         return
     red = res
-    ref = _scipy_lqg(case) if case.n and _scipy_lqg_ok(case) else None
-    # With R = I + DᵀD (or I + DDᵀ) of condition above 1e8 the Riccati solutions are
-    # themselves that ill conditioned: scipy's and ours both reach residuals of 4e-16
-    # yet differ by 7e-5 (recipe seed=6854, n=16, ..., exp_b=3, exp_c=2, cond R = 2e10),
-    # so the characteristic values are compared with scipy's only below that.
-    if np.linalg.cond(np.eye(case.m) + case.D.T @ case.D) > 1e8 or \
-            np.linalg.cond(np.eye(case.p) + case.D @ case.D.T) > 1e8:
-        ref = None
-    if ref is not None:
-        assert np.allclose(red.hsv**2, ref**2, rtol=1e-5, atol=1e-8 * ref[0] ** 2), case.recipe
+    if case.n and _scipy_lqg_ok(case):
+        ref, noise = _lqg_reference(case)
+        err = np.abs(red.hsv**2 - ref)
+        assert np.all(err <= 1e-5 * ref + 1e-8 * ref[0] + 10 * noise), (err, noise, case.recipe)
     _check_reduction("lqg_bt", case, red, None, stable=False)
     mu = red.hsv
     assert np.all(np.diff(mu) <= 0) and np.all(mu >= 0)

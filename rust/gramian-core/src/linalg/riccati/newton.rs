@@ -125,14 +125,46 @@ pub(crate) fn discrete_residual(p: &Problem<'_>, x: MatRef<'_, f64>, par: Par) -
         )));
     }
     let quad = product(nmat.transpose(), k.as_ref(), par);
-    let mut f = &atxa - &etxe - &quad + p.q;
-    symmetrize(&mut f);
+    let f = joseph(p, x, etxe.as_ref(), k.as_ref(), par);
     let terms = atxa.norm_l2() + etxe.norm_l2() + quad.norm_l2() + p.q.norm_l2();
     Ok(Residual {
         relative: relative(&f, terms),
         f,
         k,
     })
+}
+
+/// The discrete residual in Joseph's form at the gain `K` of `X`,
+/// `F = A_kᵀ X A_k − Eᵀ X E + [I; −K]ᵀ [Q S; Sᵀ R] [I; −K]` with `A_k = A − B K`
+/// (expand `A_kᵀ X A_k` and use `(R + BᵀXB) K = BᵀXA + Sᵀ`), symmetrized.
+///
+/// It equals the residual of [`discrete_residual`]'s docstring but is stationary in
+/// `K`: the error of the computed gain (the solve with a possibly ill-conditioned
+/// `R + BᵀXB`) enters only at second order, whereas in `AᵀXA − (AᵀXB + S) K` it
+/// enters at first order, multiplied by `‖AᵀXB‖`, and the two large terms cancel.
+/// The Newton (Hewer) correction is only as accurate as this residual: on a
+/// strongly unstable 7-state system (|λ(A)| up to 10.4, one input, ‖X‖ = 1.2e12,
+/// campaign recipe seed=0, dtype='int') the plain form leaves X 1.5e-4 off a 60-digit
+/// reference at a relative residual of 4e-15, this form 5e-7 (scipy: 4e-6).
+fn joseph(
+    p: &Problem<'_>,
+    x: MatRef<'_, f64>,
+    etxe: MatRef<'_, f64>,
+    k: MatRef<'_, f64>,
+    par: Par,
+) -> Mat<f64> {
+    let mut ak = p.a.to_owned();
+    matmul(ak.as_mut(), Accum::Add, p.b, k, -1.0, par);
+    let xak = product(x, ak.as_ref(), par);
+    let mut f = product(ak.transpose(), xak.as_ref(), par) - etxe + p.q;
+    let rk = product(p.r, k, par);
+    matmul(f.as_mut(), Accum::Add, k.transpose(), rk.as_ref(), 1.0, par);
+    if let Some(s) = p.s {
+        let sk = product(s, k, par);
+        f -= &sk + sk.transpose();
+    }
+    symmetrize(&mut f);
+    f
 }
 
 /// The closed loop at `X`, balanced: `a = D⁻¹ Â_k D` with `Â_k = (A − B K) E⁻¹`,
