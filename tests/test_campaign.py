@@ -640,12 +640,18 @@ def _lqg_reference(case):
     """(μ², its uncertainty): scipy's squared characteristic values on the well-scaled
     system, and how far they move when scipy solves the same equations in a random
     orthogonal basis (a normwise perturbation of the data at rounding level, the
-    backward error of any stable method; cf. :func:`evaluation_noise`). Where μ is
-    itself that ill conditioned no solver can be held closer: e.g. recipe seed=51317090
-    (D = 83890) moves μ₃ by 4e-5 relative between its two float64 roundings
-    (scaled/unscaled), 60-digit mpmath solves of each."""
+    backward error of any stable method; cf. :func:`evaluation_noise`).
+
+    μ² are the eigenvalues of the symmetric ``Lᵀ Y L`` (``X = L Lᵀ``), so a perturbation
+    of X and Y moves all of them by at most the same absolute amount (Weyl): the
+    uncertainty is the largest observed shift, for every index (a single sample can be
+    small at one index by chance). Where μ is that ill conditioned no solver can be held
+    closer: e.g. recipe seed=13725140 (n=8, float32, cond X = 5e12) — scipy's and our X
+    and Y agree with 60-digit mpmath solutions to 1e-11, yet μ₃² from them is 6e-4 off
+    (scipy) / 5e-4 (ours) relative, at an absolute 1e-7 level the rotation reproduces."""
     mu2 = _scipy_lqg(case) ** 2
-    return mu2, np.abs(_scipy_lqg(case, rotate=True) ** 2 - mu2)
+    shift = np.abs(_scipy_lqg(case, rotate=True) ** 2 - mu2)
+    return mu2, np.full(mu2.shape, shift.max(initial=0.0))
 
 
 def _scipy_lqg_ok(case):

@@ -546,7 +546,6 @@ def scipy_closed_loop_worst(a, b, q, r, discrete):
 
 @pytest.mark.parametrize("discrete, case", [
     (False, (0, 50, 1.0, 1e-3, 2)),   # 50 unstable modes, ‖B‖ ~ 1e-2
-    (False, (0, 50, 1.0, 1e-4, 5)),
     (True, (1, 50, 2.0, 1e-2, 1)),
 ])
 def test_nearly_unstabilizable_raises_instead_of_a_non_stabilizing_x(discrete, case):
@@ -561,16 +560,29 @@ def test_nearly_unstabilizable_raises_instead_of_a_non_stabilizing_x(discrete, c
     assert "reachable from B" in str(err.value)  # says what to check
 
 
-def test_nearly_unstabilizable_solved_with_warning():
-    """rcond(U₁) ≈ 7e-14 (‖X‖ ≈ 5e12): a stabilizing X, checked with numpy's
-    eigenvalues, a residual no worse than scipy's, and a LinAlgWarning."""
-    a, b, q, r = nearly_unstabilizable(0, 50, 0.5, 1e-3, 5)
-    with pytest.warns(LinAlgWarning, match="nearly singular"):
+@pytest.mark.parametrize("case, tol, warns", [
+    # ‖X‖ ≈ 5e12: rcond(U₁) 7e-14 (a LinAlgWarning) before the norm scaling of the
+    # Hamiltonian (riccati/scaling.rs), a well-conditioned U₁ with it
+    ((0, 50, 0.5, 1e-3, 5), 1e-11, False),
+    # ‖X‖ = 5e18, rcond(U₁) = 1.6e-15: refused before the norm scaling; scipy's
+    # residual is 0.89
+    ((0, 50, 1.0, 1e-4, 5), 1e-7, True),
+])
+def test_nearly_unstabilizable_solved_with_warning(case, tol, warns):
+    """Barely stabilizable (all 50 modes unstable, B tiny): a stabilizing X,
+    checked with numpy's eigenvalues, positive definite, a residual no worse than
+    scipy's, and a LinAlgWarning where U₁ is nearly singular."""
+    a, b, q, r = nearly_unstabilizable(*case)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
         x = linalg.solve_continuous_are(a, b, q, r)
+    said = [str(w.message) for w in caught if issubclass(w.category, LinAlgWarning)]
+    assert any("nearly singular" in m for m in said) == warns, said
     res, k = care_parts(a, b, q, r, x)
     assert np.linalg.eigvals(a - b @ k).real.max() < 0
+    assert np.linalg.eigvalsh(x).min() > 0  # Q = I > 0: the stabilizing X is definite
     xs = sl.solve_continuous_are(a, b, q, r)
-    assert res < 1e-11 and res <= care_parts(a, b, q, r, xs)[0]
+    assert res < tol and res <= care_parts(a, b, q, r, xs)[0]
 
 
 def test_large_residual_warns():

@@ -12,8 +12,15 @@
 //! `W = |H|` with zero diagonal (the diagonal does not change under scaling),
 //! made symplectic as `dᵢ = 2^round(log₂ √(sᵢ / s_{n+i}))` (Benner 2001, as
 //! scipy does for its extended pencils). A common factor `D = c I` is the
-//! overall norm scaling `G/c², c² Q` of the equation, so balancing the
-//! off-diagonal blocks `G` and `Q` against each other is included.
+//! overall norm scaling `G/c², c² Q` of the equation (`X' = c² X`). The
+//! balancing of `|H|` does not choose it when `A` dominates both blocks (its
+//! row and column sums hardly depend on them), so [`scaled`] multiplies `D` by
+//! the power of two `c` nearest to `(‖G'‖_F / ‖Q'‖_F)^¼`, which makes the two
+//! blocks equally large: the norm scaling of SLICOT's `SB02MD` (`SCAL = 'G'`,
+//! `Q/σ`, `σ G` with `σ = ‖Q‖/‖G‖`; Benner 2001). Without it a Hamiltonian with
+//! `‖G‖ = 3e-14`, `‖Q‖ = 50`, well-separated eigenvalues ±1.99 ± 2.00j and
+//! `‖X‖ = 4.5e16` gave a Schur solution with relative residual 1 (its `U₁` is
+//! 1e-16 of `U₂`, so lost to rounding); with it, the residual is 4e-16.
 
 use faer::{Mat, MatRef};
 
@@ -92,13 +99,33 @@ pub(crate) fn scaled(
     mut q: Mat<f64>,
     balanced: bool,
 ) -> (Mat<f64>, Mat<f64>, Mat<f64>, Vec<f64>) {
-    let d = if balanced {
+    let mut d = if balanced {
         symplectic_scaling(a.as_ref(), g.as_ref(), q.as_ref())
     } else {
         vec![1.0; a.nrows()]
     };
     apply(&d, &mut a, &mut g, &mut q);
+    if balanced {
+        let c = norm_scaling(g.as_ref(), q.as_ref());
+        if c != 1.0 {
+            let common = vec![c; d.len()];
+            apply(&common, &mut a, &mut g, &mut q);
+            d.iter_mut().for_each(|v| *v *= c);
+        }
+    }
     (a, g, q, d)
+}
+
+/// The power of two `c ≈ (‖G‖_F / ‖Q‖_F)^¼` that makes `‖G‖/c²` and `c² ‖Q‖`
+/// equal (module documentation); 1 when either block vanishes or a norm is not
+/// finite.
+fn norm_scaling(g: MatRef<'_, f64>, q: MatRef<'_, f64>) -> f64 {
+    let (ng, nq) = (g.norm_l2(), q.norm_l2());
+    if !(ng > 0.0 && nq > 0.0 && ng.is_finite() && nq.is_finite()) {
+        return 1.0;
+    }
+    let e = ((ng.log2() - nq.log2()) / 4.0).round();
+    2f64.powi(e.clamp(-256.0, 256.0) as i32)
 }
 
 /// Applies `A' = D⁻¹ A D`, `G' = D⁻¹ G D⁻¹`, `Q' = D Q D` in place.
@@ -167,6 +194,17 @@ mod tests {
                 assert!((w[(i, j)] - expected).abs() <= 1e-12 * expected.abs());
             }
         }
+    }
+
+    #[test]
+    fn norm_scaling_equalizes_g_and_q() {
+        let a = Mat::<f64>::from_fn(2, 2, |i, j| [[-7.9, 7.5], [-13.5, 11.9]][i][j]);
+        let g = Mat::<f64>::from_fn(2, 2, |i, j| 3e-14 * (1.0 + (i + j) as f64));
+        let q = Mat::<f64>::from_fn(2, 2, |i, j| 40.0 / (1.0 + (i + j) as f64));
+        let (_, g1, q1, d) = scaled(a, g, q, true);
+        let ratio = g1.norm_l2() / q1.norm_l2();
+        assert!((0.1..10.0).contains(&ratio), "‖G'‖/‖Q'‖ = {ratio}, d = {d:?}");
+        assert!(d.iter().all(|v| v.log2().fract() == 0.0), "powers of two: {d:?}");
     }
 
     #[test]
