@@ -247,7 +247,7 @@ def as_dtype(x: np.ndarray, kind: str) -> np.ndarray:
     values), 'float32' casts when the values are in float32's range (else float64)."""
     big = float(np.abs(x).max()) if x.size else 0.0
     if kind == "int":
-        return np.rint(5 * x.real / big).astype(np.int64) if big > 0 else np.zeros(x.shape, np.int64)
+        return np.rint(5 * (x.real / big)).astype(np.int64) if big > 0 else np.zeros(x.shape, np.int64)
     if kind == "float32":
         small = np.abs(x[x != 0]).min() if np.any(x != 0) else 1.0
         return x.astype(np.float32) if big < 1e37 and small > 1e-37 else x
@@ -597,7 +597,9 @@ def is_stable(a: np.ndarray, dt, margin: float = 0.0) -> bool:
 
 
 def safe_norm(x) -> float:
-    """Frobenius norm without under/overflow of the squares."""
-    x = np.asarray(x)
-    big = float(np.abs(x).max()) if x.size else 0.0
+    """Frobenius norm without under/overflow of the squares (also for complex entries:
+    the moduli are divided by their maximum, never the complex values, whose division by
+    a subnormal maximum overflows)."""
+    x = np.abs(np.asarray(x))
+    big = float(x.max()) if x.size else 0.0
     return float(big * np.linalg.norm(x / big)) if big > 0 and np.isfinite(big) else big

@@ -30,6 +30,7 @@ from gramian.exceptions import LinAlgError, UnstableSystemError
 
 from strategies import (
     EPS,
+    FULL_SCALE_LIMIT,
     KNOWN_H2_SCALE_LIMIT,
     KNOWN_ARE_SCALE_LIMIT,
     KNOWN_COMPLEX_SCALE_LIMIT,
@@ -85,16 +86,17 @@ def outcome_report():
 
 @st.composite
 def matrices(draw, *, square=True, allow_complex=True, max_n=MAX_N, rows=None, cols=None,
-             limit=KNOWN_SCALE_LIMIT):
+             limit=KNOWN_SCALE_LIMIT, complex_limit=KNOWN_COMPLEX_SCALE_LIMIT):
     """(argument, reference) for one matrix: size, entry style, scale, dtype, layout."""
     rng = np.random.default_rng(draw(seeds()))
     r = draw(orders(max_n)) if rows is None else rows
     c = r if square else (draw(orders(max_n)) if cols is None else cols)
     dtype = draw(dtypes_any if allow_complex else dtypes_real)
-    limit = min(limit, KNOWN_COMPLEX_SCALE_LIMIT) if dtype == "complex" else limit
-    x = raw_matrix(rng, r, c, draw(entry_styles)) * 10.0 ** draw(exponents(limit))
-    if dtype == "complex":
-        x = x + 1j * raw_matrix(rng, r, c, "normal") * np.abs(x).max(initial=0.0)
+    limit = min(limit, complex_limit) if dtype == "complex" else limit
+    with np.errstate(over="ignore", invalid="ignore"):  # 'wide' entries at 1e300: inf (callers assume finite)
+        x = raw_matrix(rng, r, c, draw(entry_styles)) * 10.0 ** draw(exponents(limit))
+        if dtype == "complex":
+            x = x + 1j * raw_matrix(rng, r, c, "normal") * np.abs(x).max(initial=0.0)
     x = clip_tiny(x.real) + (1j * clip_tiny(x.imag) if np.iscomplexobj(x) else 0)
     return dress(np.asarray(x), dtype, draw(layouts))
 
@@ -123,8 +125,9 @@ def _rel_residual_ok(residual, scale, n, factor=1e3):
 @given(st.data())
 def test_schur(data):
     output = data.draw(st.sampled_from(["real", "complex"]))
-    limit = KNOWN_COMPLEX_SCALE_LIMIT if output == "complex" else KNOWN_SCALE_LIMIT
-    arg, a = data.draw(matrices(limit=limit))
+    # the Schur forms (real and complex) take the full range 1e±300 (issue 9)
+    arg, a = data.draw(matrices(limit=FULL_SCALE_LIMIT, complex_limit=FULL_SCALE_LIMIT))
+    assume(np.isfinite(a).all())  # 'wide' entries (×1e±8) at 1e300 overflow the generator
     arg, poisoned = _nonfinite(data.draw, arg)
     sort = data.draw(st.sampled_from([None, "lhp", "rhp", "iuc", "ouc"]))
     res, exc = call("linalg.schur", linalg.schur, arg, output=output, sort=sort,
@@ -137,9 +140,11 @@ def test_schur(data):
         return
     t, z = res[0], res[1]
     n = a.shape[0]
-    scale = safe_norm(a)
+    # the residual in units of a power of 2 near max |a| (exact), so that the
+    # products neither overflow at 1e300 nor underflow at 1e-300
+    unit = 2.0 ** np.round(np.log2(np.abs(a).max())) if np.any(a) else 1.0
     assert np.isfinite(t).all() and np.isfinite(z).all()
-    assert _rel_residual_ok(z @ t @ z.conj().T - a, scale, n)
+    assert _rel_residual_ok(z @ (t / unit) @ z.conj().T - a / unit, safe_norm(a / unit), n)
     assert _rel_residual_ok(z.conj().T @ z - np.eye(n), 1.0, n)
     if np.iscomplexobj(t):
         assert not np.any(np.tril(t, -1))
