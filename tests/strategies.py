@@ -76,7 +76,15 @@ KNOWN_COMPLEX_SCALE_LIMIT = 1e150
 #: refusals remain with the fallbacks (the other Cayley map, then the doubling of
 #: riccati/doubling.rs), none at gain ≤ 1e8; the example above is one of them.
 #: The CARE passes the campaign at 1e150 (1000 examples).
+#: Fifth round: the Hamiltonian/symplectic blocks are also norm-scaled (‖G‖ = ‖Q‖,
+#: riccati/scaling.rs), which solves barely stabilizable CAREs that were refused
+#: (‖X‖ = 5e18); the DARE reproducer above is still refused at every gain 1e4…1e40
+#: (scipy solves it at 1e4 and fails from 1e6 on), so this limit now applies to the
+#: DARE only and the CARE has its own, KNOWN_CARE_SCALE_LIMIT.
 KNOWN_ARE_SCALE_LIMIT = 1e3  # lifted when the DARE's pencil is handled by QZ, issue 9
+#: Scale of the CARE data in the campaign (see KNOWN_ARE_SCALE_LIMIT): the general
+#: KNOWN_SCALE_LIMIT (issue 9, fifth round).
+KNOWN_CARE_SCALE_LIMIT = KNOWN_SCALE_LIMIT
 #: hinf_norm of a system with no inputs or no outputs panics (InternalError;
 #: issue 9, helper A): the campaign gives hinf_norm m, p ≥ this.
 #: Now 0: m = 0 / p = 0 give the documented norm 0 (issue 9).

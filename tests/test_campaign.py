@@ -33,6 +33,7 @@ from strategies import (
     FULL_SCALE_LIMIT,
     KNOWN_H2_SCALE_LIMIT,
     KNOWN_ARE_SCALE_LIMIT,
+    KNOWN_CARE_SCALE_LIMIT,
     KNOWN_COMPLEX_SCALE_LIMIT,
     KNOWN_DARE_WIDE_B_LIMIT,
     KNOWN_HINF_MIN_IO,
@@ -321,7 +322,7 @@ def test_lyapunov_factor(case):
 def _are_case(draw, discrete):
     """(args, values) of a Riccati equation from a generated system: Q = CᵀC, R SPD, E, S."""
     case = draw(systems(kinds=["random", "unstable", "defective", "on_axis", "near_axis"], discrete=discrete, min_io=1, max_io=4, max_n=25, state_scaling=False,
-                        scale_limit=KNOWN_ARE_SCALE_LIMIT))
+                        scale_limit=KNOWN_ARE_SCALE_LIMIT if discrete else KNOWN_CARE_SCALE_LIMIT))
     extra = dict(seed=draw(seeds()), r_exp=draw(st.integers(-3, 3)), use_e=draw(st.booleans()),
                  use_s=draw(st.booleans()), discrete=discrete)
     return (case, *build_are(case, **extra), f"build_are({case.recipe}, **{extra})")
@@ -494,6 +495,25 @@ def _reduction_case(draw, kinds=STABLE_KINDS):
     return case, use_tol, draw(st.integers(0, case.n)), 10.0 ** draw(st.integers(-8, 1))
 
 
+def _balanced(a, b, c, d):
+    """The same transfer function in coordinates balanced by scipy's ``matrix_balance``
+    (LAPACK gebal without permutation, a diagonal of powers of 2: exact), where numpy
+    can evaluate it and estimate its evaluation noise; a random rotation of a badly
+    state-scaled realization (1e±6) is no rounding-level perturbation."""
+    if a.shape[0] == 0:
+        return a, b, c, d
+    _, (sc, _) = sla.matrix_balance(a, permute=False, separate=True)
+    return a * sc[None, :] / sc[:, None], b / sc[:, None], c * sc[None, :], d
+
+
+def _gain_units(case):
+    """Powers of 2 near ‖B‖ and ‖C‖: G and G_r are compared in these units (exact),
+    since with gains near 1e±300 and a state scaling the products C (zI − A)⁻¹ B of
+    the numpy reference over- or underflow (its SVD then fails to converge)."""
+    return tuple(2.0 ** np.round(np.log2(safe_norm(x))) if safe_norm(x) > 0 else 1.0
+                 for x in (case.B, case.C))
+
+
 def _check_reduction(name, case, red, bound, *, stable=True):
     """Properties of a reduced model: order, stability, projection, the bound on a grid."""
     g = (case.A, case.B, case.C, case.D)
@@ -512,7 +532,10 @@ def _check_reduction(name, case, red, bound, *, stable=True):
         scl = safe_norm(ti) * safe_norm(case.A) * safe_norm(t)
         assert safe_norm(ti @ case.A @ t - rs.A) <= 1e-8 * max(scl, 1e-300), case.recipe
     if bound is not None:
-        r = (rs.A, rs.B, rs.C, rs.D)
+        ub, uc = _gain_units(case)
+        g = _balanced(case.A, case.B / ub, case.C / uc, case.D / ub / uc)
+        r = _balanced(rs.A, rs.B / ub, rs.C / uc, rs.D / ub / uc)
+        bound = bound / ub / uc
         err = grid_error(g, r, case.dt)
         few = axis_points(case.A, case.dt, 50)
         size = float(sigma_max(transfer(*g, few)).max(initial=0.0))
@@ -596,10 +619,11 @@ def test_shifted_bt(data):
     assert case.n == 0 or a > lam.real.max() - 1e-3 * safe_norm(case.A)
     if red.order:
         assert np.linalg.eigvals(red.sys.A).real.max() < a, case.recipe
-    bound = red.info["shifted_error_bound"]
+    ub, uc = _gain_units(case)
+    bound = red.info["shifted_error_bound"] / ub / uc
     pts = a + axis_points(case.A - a * np.eye(case.n), None, 300)
-    g = (case.A, case.B, case.C, case.D)
-    r = (red.sys.A, red.sys.B, red.sys.C, red.sys.D)
+    g = _balanced(case.A, case.B / ub, case.C / uc, case.D / ub / uc)
+    r = _balanced(red.sys.A, red.sys.B / ub, red.sys.C / uc, red.sys.D / ub / uc)
     err = float(sigma_max(transfer(*g, pts) - transfer(*r, pts)).max())
     size = float(sigma_max(transfer(*g, pts)).max())
     noise = 10 * (evaluation_noise(g, pts) + evaluation_noise(r, pts))

@@ -15,12 +15,18 @@
 //! overall norm scaling `G/c², c² Q` of the equation (`X' = c² X`). The
 //! balancing of `|H|` does not choose it when `A` dominates both blocks (its
 //! row and column sums hardly depend on them), so [`scaled`] multiplies `D` by
-//! the power of two `c` nearest to `(‖G'‖_F / ‖Q'‖_F)^¼`, which makes the two
-//! blocks equally large: the norm scaling of SLICOT's `SB02MD` (`SCAL = 'G'`,
-//! `Q/σ`, `σ G` with `σ = ‖Q‖/‖G‖`; Benner 2001). Without it a Hamiltonian with
-//! `‖G‖ = 3e-14`, `‖Q‖ = 50`, well-separated eigenvalues ±1.99 ± 2.00j and
-//! `‖X‖ = 4.5e16` gave a Schur solution with relative residual 1 (its `U₁` is
-//! 1e-16 of `U₂`, so lost to rounding); with it, the residual is 4e-16.
+//! the power of two `c = x̂^(−½)`, where `x̂ = (α + √(α² + γ κ)) / γ` is the
+//! solution of the scalar equation `2 α x − γ x² + κ = 0` on the norms
+//! `α = ‖A'‖_F`, `γ = ‖G'‖_F`, `κ = ‖Q'‖_F` (an estimate of `‖X'‖`), so that the
+//! scaled solution is of order one: for `γ κ ≫ α²` this is the norm scaling
+//! `σ = √(‖Q‖/‖G‖)` of SLICOT's `SB02MD` (`SCAL = 'G'`), for `α² ≫ γ κ` the size
+//! `2α/γ` of the solution on an unstable mode. Like LAPACK's drivers it is
+//! applied only when `x̂` is outside `[2⁻²⁰, 2²⁰]`, so well-scaled equations are
+//! solved exactly as before. Without it a Hamiltonian with `‖G‖ = 3e-14`,
+//! `‖Q‖ = 50`, eigenvalues ±1.99 ± 2.00j and `‖X‖ = 4.5e16` gave a Schur
+//! solution with relative residual 1 (its `U₁` is 1e-16 of `U₂`, lost to
+//! rounding); with it the residual is 4e-16. (Scaling by `σ` alone fails on
+//! `‖A‖ = 3e3`, `‖G‖ = 6e7`, `‖Q‖ = 6e-114`: it makes `‖X'‖` 1e56.)
 
 use faer::{Mat, MatRef};
 
@@ -106,7 +112,7 @@ pub(crate) fn scaled(
     };
     apply(&d, &mut a, &mut g, &mut q);
     if balanced {
-        let c = norm_scaling(g.as_ref(), q.as_ref());
+        let c = norm_scaling(a.as_ref(), g.as_ref(), q.as_ref());
         if c != 1.0 {
             let common = vec![c; d.len()];
             apply(&common, &mut a, &mut g, &mut q);
@@ -116,16 +122,28 @@ pub(crate) fn scaled(
     (a, g, q, d)
 }
 
-/// The power of two `c ≈ (‖G‖_F / ‖Q‖_F)^¼` that makes `‖G‖/c²` and `c² ‖Q‖`
-/// equal (module documentation); 1 when either block vanishes or a norm is not
-/// finite.
-fn norm_scaling(g: MatRef<'_, f64>, q: MatRef<'_, f64>) -> f64 {
-    let (ng, nq) = (g.norm_l2(), q.norm_l2());
-    if !(ng > 0.0 && nq > 0.0 && ng.is_finite() && nq.is_finite()) {
+/// The power of two `c ≈ x̂^(−½)` of the module documentation, 1 when `x̂` is in
+/// `[2⁻²⁰, 2²⁰]`, not finite or zero (`G = 0`: no Riccati term to balance).
+fn norm_scaling(a: MatRef<'_, f64>, g: MatRef<'_, f64>, q: MatRef<'_, f64>) -> f64 {
+    let (na, ng, nq) = (a.norm_l2(), g.norm_l2(), q.norm_l2());
+    if !(ng > 0.0 && ng.is_finite() && na.is_finite() && nq.is_finite()) {
         return 1.0;
     }
-    let e = ((ng.log2() - nq.log2()) / 4.0).round();
-    2f64.powi(e.clamp(-256.0, 256.0) as i32)
+    // x̂ = (α + √(α² + γκ))/γ in logarithms: α/γ + √((α/γ)² + κ/γ)
+    let (u, v) = (na / ng, nq / ng);
+    let xhat = if u > v.sqrt() {
+        u + u * (1.0 + (v / u) / u).sqrt()
+    } else {
+        u + v.sqrt() * (1.0 + (u / v.sqrt()) * (u / v.sqrt())).sqrt()
+    };
+    if !(xhat > 0.0 && xhat.is_finite()) {
+        return 1.0;
+    }
+    let e = xhat.log2();
+    if e.abs() <= 20.0 {
+        return 1.0;
+    }
+    2f64.powi((-e / 2.0).round().clamp(-500.0, 500.0) as i32)
 }
 
 /// Applies `A' = D⁻¹ A D`, `G' = D⁻¹ G D⁻¹`, `Q' = D Q D` in place.
@@ -197,14 +215,21 @@ mod tests {
     }
 
     #[test]
-    fn norm_scaling_equalizes_g_and_q() {
+    fn norm_scaling_brings_the_solution_to_order_one() {
         let a = Mat::<f64>::from_fn(2, 2, |i, j| [[-7.9, 7.5], [-13.5, 11.9]][i][j]);
+        // x̂ = (α + √(α² + γκ))/γ ≈ 2α/γ ≈ 5e14 (unstable A, G tiny): c² ≈ 1/x̂
         let g = Mat::<f64>::from_fn(2, 2, |i, j| 3e-14 * (1.0 + (i + j) as f64));
         let q = Mat::<f64>::from_fn(2, 2, |i, j| 40.0 / (1.0 + (i + j) as f64));
-        let (_, g1, q1, d) = scaled(a, g, q, true);
-        let ratio = g1.norm_l2() / q1.norm_l2();
-        assert!((0.1..10.0).contains(&ratio), "‖G'‖/‖Q'‖ = {ratio}, d = {d:?}");
+        let (_, _, _, d) = scaled(a.clone(), g, q.clone(), true);
         assert!(d.iter().all(|v| v.log2().fract() == 0.0), "powers of two: {d:?}");
+        let c2 = d[0] * d[0];
+        assert!(c2 > 1e-18 && c2 < 1e-12, "c² = {c2}");
+        // well-scaled: unchanged by the norm scaling
+        let g1 = Mat::<f64>::from_fn(2, 2, |i, j| if i == j { 1.0 } else { 0.0 });
+        assert_eq!(norm_scaling(a.as_ref(), g1.as_ref(), q.as_ref()), 1.0);
+        // G = 0: nothing to balance
+        let g0 = Mat::<f64>::zeros(2, 2);
+        assert_eq!(norm_scaling(a.as_ref(), g0.as_ref(), q.as_ref()), 1.0);
     }
 
     #[test]
