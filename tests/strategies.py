@@ -42,7 +42,14 @@ KNOWN_TINY_ENTRY = 1e-300
 #: Spread of the diagonal state scaling applied to systems given to the reductions
 #: (10^±s). At 1e±6 schur_bt returns unstable models and BT/HNA exceed their bounds
 #: (issue 9, helper A: balancing/equilibration inside every reduction).
-KNOWN_STATE_SCALING_SPREAD = 1e6  # lifted when the reductions equilibrate, issue 9
+#: Fifth round (issue 9): 1e6, the issue's target. The reductions equilibrate; the
+#: remaining blocker was lqg_bt's reference: scipy's μ on the badly scaled system with
+#: the cancelling cross term Q − S R⁻¹ Sᵀ was up to 1.4e-5 off a 60-digit mpmath
+#: solution where ours was 4e-7. The reference is now scipy on the exactly equivalent
+#: well-scaled system (Case.unscaled) without the cross term, with its own rounding
+#: noise (test_campaign._lqg_reference). Our DARE's residual is now in Joseph's form
+#: (Hewer steps 1.5e-4 → 7e-7 on a strongly unstable case).
+KNOWN_STATE_SCALING_SPREAD = 1e6  # the issue's target, issue 9
 #: Complex matrices of the linear-algebra kernels stay below this scale: a complex
 #: 2×2 solve_discrete_lyapunov at 1e150 returns NaN without an exception, a complex
 #: 8×8 one at 1e89 returns X = 0 for Q ≠ 0 (scipy: residual at rounding level), the complex
@@ -56,6 +63,10 @@ KNOWN_STATE_SCALING_SPREAD = 1e6  # lifted when the reductions equilibrate, issu
 #: (quotient 0; NaN at 1e150). Fixed by Smith's division (issue 9, helper C): now
 #: KNOWN_SCALE_LIMIT, as for real data (the 1e300 of test_schur's complex output trips
 #: the harness's safe_norm, whose complex division by a subnormal maximum overflows).
+#: Fifth round: safe_norm takes the moduli first (no complex division by a subnormal
+#: maximum); test_schur now runs both forms over the full 1e±300 (1000 examples:
+#: ok 949, ValueError 51 for the NaN/Inf inputs). This limit stays for the complex
+#: Lyapunov/Sylvester solvers (separation-test products beyond 1e154, not retried).
 KNOWN_COMPLEX_SCALE_LIMIT = 1e150
 #: Scale of the Riccati data (A's time scale, B, and C with Q = CᵀC): at B ~ 1e75,
 #: C ~ 1e37 solve_discrete_are refuses ("the stable subspace basis U₁ is singular")
@@ -571,7 +582,14 @@ def evaluation_noise(g, points, seed: int = 0) -> float:
         return 0.0
     q, _ = np.linalg.qr(np.random.default_rng(seed).standard_normal((n, n)))
     h = (q.T @ g[0] @ q, q.T @ g[1], g[2] @ q, g[3])
-    return float(sigma_max(transfer(*g, points) - transfer(*h, points)).max())
+    with np.errstate(all="ignore"):
+        diff = transfer(*g, points) - transfer(*h, points)
+    if not np.isfinite(diff).all():
+        # the rotated realization cannot be evaluated at all (e.g. a 3-state integrator
+        # chain at time scale 1e100, points at 1e94: rounding moves its eigenvalues by
+        # (ε‖A‖)^(1/3) ≈ |z|): no digit of numpy's value of G there is reliable
+        return np.inf
+    return float(sigma_max(diff).max())
 
 
 def grid_error(g, r, dt, count: int = 400) -> float:

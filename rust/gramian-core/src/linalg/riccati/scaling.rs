@@ -221,7 +221,10 @@ mod tests {
         let g = Mat::<f64>::from_fn(2, 2, |i, j| 3e-14 * (1.0 + (i + j) as f64));
         let q = Mat::<f64>::from_fn(2, 2, |i, j| 40.0 / (1.0 + (i + j) as f64));
         let (_, _, _, d) = scaled(a.clone(), g, q.clone(), true);
-        assert!(d.iter().all(|v| v.log2().fract() == 0.0), "powers of two: {d:?}");
+        assert!(
+            d.iter().all(|v| v.log2().fract() == 0.0),
+            "powers of two: {d:?}"
+        );
         let c2 = d[0] * d[0];
         assert!(c2 > 1e-18 && c2 < 1e-12, "c² = {c2}");
         // well-scaled: unchanged by the norm scaling
