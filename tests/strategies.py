@@ -42,7 +42,14 @@ KNOWN_TINY_ENTRY = 1e-300
 #: Spread of the diagonal state scaling applied to systems given to the reductions
 #: (10^±s). At 1e±6 schur_bt returns unstable models and BT/HNA exceed their bounds
 #: (issue 9, helper A: balancing/equilibration inside every reduction).
-KNOWN_STATE_SCALING_SPREAD = 1e3  # lifted when the reductions equilibrate, issue 9
+#: Fifth round (issue 9): 1e6, the issue's target. The reductions equilibrate; the
+#: remaining blocker was lqg_bt's reference: scipy's μ on the badly scaled system with
+#: the cancelling cross term Q − S R⁻¹ Sᵀ was up to 1.4e-5 off a 60-digit mpmath
+#: solution where ours was 4e-7. The reference is now scipy on the exactly equivalent
+#: well-scaled system (Case.unscaled) without the cross term, with its own rounding
+#: noise (test_campaign._lqg_reference). Our DARE's residual is now in Joseph's form
+#: (Hewer steps 1.5e-4 → 7e-7 on a strongly unstable case).
+KNOWN_STATE_SCALING_SPREAD = 1e6  # the issue's target, issue 9
 #: Complex matrices of the linear-algebra kernels stay below this scale: a complex
 #: 2×2 solve_discrete_lyapunov at 1e150 returns NaN without an exception, a complex
 #: 8×8 one at 1e89 returns X = 0 for Q ≠ 0 (scipy: residual at rounding level), the complex
@@ -56,6 +63,10 @@ KNOWN_STATE_SCALING_SPREAD = 1e3  # lifted when the reductions equilibrate, issu
 #: (quotient 0; NaN at 1e150). Fixed by Smith's division (issue 9, helper C): now
 #: KNOWN_SCALE_LIMIT, as for real data (the 1e300 of test_schur's complex output trips
 #: the harness's safe_norm, whose complex division by a subnormal maximum overflows).
+#: Fifth round: safe_norm takes the moduli first (no complex division by a subnormal
+#: maximum); test_schur now runs both forms over the full 1e±300 (1000 examples:
+#: ok 949, ValueError 51 for the NaN/Inf inputs). This limit stays for the complex
+#: Lyapunov/Sylvester solvers (separation-test products beyond 1e154, not retried).
 KNOWN_COMPLEX_SCALE_LIMIT = 1e150
 #: Scale of the Riccati data (A's time scale, B, and C with Q = CᵀC): at B ~ 1e75,
 #: C ~ 1e37 solve_discrete_are refuses ("the stable subspace basis U₁ is singular")
@@ -76,7 +87,15 @@ KNOWN_COMPLEX_SCALE_LIMIT = 1e150
 #: refusals remain with the fallbacks (the other Cayley map, then the doubling of
 #: riccati/doubling.rs), none at gain ≤ 1e8; the example above is one of them.
 #: The CARE passes the campaign at 1e150 (1000 examples).
+#: Fifth round: the Hamiltonian/symplectic blocks are also norm-scaled (‖G‖ = ‖Q‖,
+#: riccati/scaling.rs), which solves barely stabilizable CAREs that were refused
+#: (‖X‖ = 5e18); the DARE reproducer above is still refused at every gain 1e4…1e40
+#: (scipy solves it at 1e4 and fails from 1e6 on), so this limit now applies to the
+#: DARE only and the CARE has its own, KNOWN_CARE_SCALE_LIMIT.
 KNOWN_ARE_SCALE_LIMIT = 1e3  # lifted when the DARE's pencil is handled by QZ, issue 9
+#: Scale of the CARE data in the campaign (see KNOWN_ARE_SCALE_LIMIT): the general
+#: KNOWN_SCALE_LIMIT (issue 9, fifth round).
+KNOWN_CARE_SCALE_LIMIT = KNOWN_SCALE_LIMIT
 #: hinf_norm of a system with no inputs or no outputs panics (InternalError;
 #: issue 9, helper A): the campaign gives hinf_norm m, p ≥ this.
 #: Now 0: m = 0 / p = 0 give the documented norm 0 (issue 9).
@@ -247,7 +266,7 @@ def as_dtype(x: np.ndarray, kind: str) -> np.ndarray:
     values), 'float32' casts when the values are in float32's range (else float64)."""
     big = float(np.abs(x).max()) if x.size else 0.0
     if kind == "int":
-        return np.rint(5 * x.real / big).astype(np.int64) if big > 0 else np.zeros(x.shape, np.int64)
+        return np.rint(5 * (x.real / big)).astype(np.int64) if big > 0 else np.zeros(x.shape, np.int64)
     if kind == "float32":
         small = np.abs(x[x != 0]).min() if np.any(x != 0) else 1.0
         return x.astype(np.float32) if big < 1e37 and small > 1e-37 else x
@@ -384,6 +403,9 @@ class Case:
     kind: str
     args: tuple = ()
     recipe: str = ""
+    #: The diagonal state scaling d of the build (A = d⁻¹ A₀ d, B = d⁻¹ B₀, C = C₀ d), or
+    #: None: :meth:`unscaled` undoes it for references computed on the well-scaled system.
+    state_scaling: np.ndarray | None = None
 
     @property
     def n(self):
@@ -396,6 +418,16 @@ class Case:
     @property
     def p(self):
         return self.C.shape[0]
+
+    def unscaled(self):
+        """(A₀, B₀, C₀, D) = (d A d⁻¹, d B, C d⁻¹, D): the reference values with the state
+        scaling undone, an equivalent system (the same transfer function, Gramian
+        products and characteristic values up to similarity) in the well-scaled
+        coordinates of the build (each entry rounded once)."""
+        d = self.state_scaling
+        if d is None:
+            return self.A, self.B, self.C, self.D
+        return self.A * d[:, None] / d[None, :], self.B * d[:, None], self.C / d[None, :], self.D
 
     def system(self):
         """The reference system (float64 copies)."""
@@ -474,6 +506,7 @@ def build_case(*, seed, n, m, p, kind, discrete, structure="full", with_d=False,
         b, c = np.sqrt(alpha) * b, np.sqrt(alpha) * c
     b = b * 10.0**exp_b
     c = c * 10.0**exp_c
+    dscale = None
     if n and spread > 0:
         dscale = 10.0 ** rng.uniform(-spread, spread, n)
         a = a / dscale[:, None] * dscale[None, :]
@@ -487,6 +520,7 @@ def build_case(*, seed, n, m, p, kind, discrete, structure="full", with_d=False,
         b = rng.integers(-3, 4, (n, m)).astype(float)
         c = rng.integers(-3, 4, (p, n)).astype(float)
         d = rng.integers(-2, 3, (p, m)).astype(float) if with_d else np.zeros((p, m))
+        dscale = None
     args = tuple(layout(as_dtype(x, dtype), order) for x in (a, b, c, d))
     ref = tuple(np.asarray(x, dtype=np.float64) for x in args)
     if not all(np.isfinite(x).all() for x in ref):  # float32 overflow: use the float64 data
@@ -494,7 +528,8 @@ def build_case(*, seed, n, m, p, kind, discrete, structure="full", with_d=False,
     recipe = (f"build_case(seed={seed}, n={n}, m={m}, p={p}, kind={kind!r}, discrete={discrete}, "
               f"structure={structure!r}, with_d={with_d}, spread={spread}, exp_b={exp_b}, "
               f"exp_c={exp_c}, time_exp={time_exp}, dtype={dtype!r}, order={order!r})")
-    return Case(*ref, dt=1.0 if discrete else None, kind=kind, args=args, recipe=recipe)
+    return Case(*ref, dt=1.0 if discrete else None, kind=kind, args=args, recipe=recipe,
+                state_scaling=dscale)
 
 
 # ------------------------------------------------------------- references
@@ -551,7 +586,14 @@ def evaluation_noise(g, points, seed: int = 0) -> float:
         return 0.0
     q, _ = np.linalg.qr(np.random.default_rng(seed).standard_normal((n, n)))
     h = (q.T @ g[0] @ q, q.T @ g[1], g[2] @ q, g[3])
-    return float(sigma_max(transfer(*g, points) - transfer(*h, points)).max())
+    with np.errstate(all="ignore"):
+        diff = transfer(*g, points) - transfer(*h, points)
+    if not np.isfinite(diff).all():
+        # the rotated realization cannot be evaluated at all (e.g. a 3-state integrator
+        # chain at time scale 1e100, points at 1e94: rounding moves its eigenvalues by
+        # (ε‖A‖)^(1/3) ≈ |z|): no digit of numpy's value of G there is reliable
+        return np.inf
+    return float(sigma_max(diff).max())
 
 
 def grid_error(g, r, dt, count: int = 400) -> float:

@@ -31,8 +31,10 @@ from gramian.exceptions import LinAlgError, UnstableSystemError
 
 from strategies import (
     EPS,
+    FULL_SCALE_LIMIT,
     KNOWN_H2_SCALE_LIMIT,
     KNOWN_ARE_SCALE_LIMIT,
+    KNOWN_CARE_SCALE_LIMIT,
     KNOWN_COMPLEX_SCALE_LIMIT,
     KNOWN_DARE_WIDE_B_LIMIT,
     KNOWN_HINF_MIN_IO,
@@ -86,16 +88,17 @@ def outcome_report():
 
 @st.composite
 def matrices(draw, *, square=True, allow_complex=True, max_n=MAX_N, rows=None, cols=None,
-             limit=KNOWN_SCALE_LIMIT):
+             limit=KNOWN_SCALE_LIMIT, complex_limit=KNOWN_COMPLEX_SCALE_LIMIT):
     """(argument, reference) for one matrix: size, entry style, scale, dtype, layout."""
     rng = np.random.default_rng(draw(seeds()))
     r = draw(orders(max_n)) if rows is None else rows
     c = r if square else (draw(orders(max_n)) if cols is None else cols)
     dtype = draw(dtypes_any if allow_complex else dtypes_real)
-    limit = min(limit, KNOWN_COMPLEX_SCALE_LIMIT) if dtype == "complex" else limit
-    x = raw_matrix(rng, r, c, draw(entry_styles)) * 10.0 ** draw(exponents(limit))
-    if dtype == "complex":
-        x = x + 1j * raw_matrix(rng, r, c, "normal") * np.abs(x).max(initial=0.0)
+    limit = min(limit, complex_limit) if dtype == "complex" else limit
+    with np.errstate(over="ignore", invalid="ignore"):  # 'wide' entries at 1e300: inf (callers assume finite)
+        x = raw_matrix(rng, r, c, draw(entry_styles)) * 10.0 ** draw(exponents(limit))
+        if dtype == "complex":
+            x = x + 1j * raw_matrix(rng, r, c, "normal") * np.abs(x).max(initial=0.0)
     x = clip_tiny(x.real) + (1j * clip_tiny(x.imag) if np.iscomplexobj(x) else 0)
     return dress(np.asarray(x), dtype, draw(layouts))
 
@@ -124,8 +127,9 @@ def _rel_residual_ok(residual, scale, n, factor=1e3):
 @given(st.data())
 def test_schur(data):
     output = data.draw(st.sampled_from(["real", "complex"]))
-    limit = KNOWN_COMPLEX_SCALE_LIMIT if output == "complex" else KNOWN_SCALE_LIMIT
-    arg, a = data.draw(matrices(limit=limit))
+    # the Schur forms (real and complex) take the full range 1e±300 (issue 9)
+    arg, a = data.draw(matrices(limit=FULL_SCALE_LIMIT, complex_limit=FULL_SCALE_LIMIT))
+    assume(np.isfinite(a).all())  # 'wide' entries (×1e±8) at 1e300 overflow the generator
     arg, poisoned = _nonfinite(data.draw, arg)
     sort = data.draw(st.sampled_from([None, "lhp", "rhp", "iuc", "ouc"]))
     res, exc = call("linalg.schur", linalg.schur, arg, output=output, sort=sort,
@@ -138,9 +142,11 @@ def test_schur(data):
         return
     t, z = res[0], res[1]
     n = a.shape[0]
-    scale = safe_norm(a)
+    # the residual in units of a power of 2 near max |a| (exact), so that the
+    # products neither overflow at 1e300 nor underflow at 1e-300
+    unit = 2.0 ** np.round(np.log2(np.abs(a).max())) if np.any(a) else 1.0
     assert np.isfinite(t).all() and np.isfinite(z).all()
-    assert _rel_residual_ok(z @ t @ z.conj().T - a, scale, n)
+    assert _rel_residual_ok(z @ (t / unit) @ z.conj().T - a / unit, safe_norm(a / unit), n)
     assert _rel_residual_ok(z.conj().T @ z - np.eye(n), 1.0, n)
     if np.iscomplexobj(t):
         assert not np.any(np.tril(t, -1))
@@ -319,7 +325,7 @@ def test_lyapunov_factor(case):
 def _are_case(draw, discrete):
     """(args, values) of a Riccati equation from a generated system: Q = CᵀC, R SPD, E, S."""
     case = draw(systems(kinds=["random", "unstable", "defective", "on_axis", "near_axis"], discrete=discrete, min_io=1, max_io=4, max_n=25, state_scaling=False,
-                        scale_limit=KNOWN_ARE_SCALE_LIMIT))
+                        scale_limit=KNOWN_ARE_SCALE_LIMIT if discrete else KNOWN_CARE_SCALE_LIMIT))
     extra = dict(seed=draw(seeds()), r_exp=draw(st.integers(-3, 3)), use_e=draw(st.booleans()),
                  use_s=draw(st.booleans()), discrete=discrete)
     return (case, *build_are(case, **extra), f"build_are({case.recipe}, **{extra})")
@@ -512,6 +518,25 @@ def _reduction_case(draw, kinds=STABLE_KINDS):
     return case, use_tol, draw(st.integers(0, case.n)), 10.0 ** draw(st.integers(-8, 1))
 
 
+def _balanced(a, b, c, d):
+    """The same transfer function in coordinates balanced by scipy's ``matrix_balance``
+    (LAPACK gebal without permutation, a diagonal of powers of 2: exact), where numpy
+    can evaluate it and estimate its evaluation noise; a random rotation of a badly
+    state-scaled realization (1e±6) is no rounding-level perturbation."""
+    if a.shape[0] == 0:
+        return a, b, c, d
+    _, (sc, _) = sla.matrix_balance(a, permute=False, separate=True)
+    return a * sc[None, :] / sc[:, None], b / sc[:, None], c * sc[None, :], d
+
+
+def _gain_units(case):
+    """Powers of 2 near ‖B‖ and ‖C‖: G and G_r are compared in these units (exact),
+    since with gains near 1e±300 and a state scaling the products C (zI − A)⁻¹ B of
+    the numpy reference over- or underflow (its SVD then fails to converge)."""
+    return tuple(2.0 ** np.round(np.log2(safe_norm(x))) if safe_norm(x) > 0 else 1.0
+                 for x in (case.B, case.C))
+
+
 def _check_reduction(name, case, red, bound, *, stable=True):
     """Properties of a reduced model: order, stability, projection, the bound on a grid."""
     g = (case.A, case.B, case.C, case.D)
@@ -530,7 +555,10 @@ def _check_reduction(name, case, red, bound, *, stable=True):
         scl = safe_norm(ti) * safe_norm(case.A) * safe_norm(t)
         assert safe_norm(ti @ case.A @ t - rs.A) <= 1e-8 * max(scl, 1e-300), case.recipe
     if bound is not None:
-        r = (rs.A, rs.B, rs.C, rs.D)
+        ub, uc = _gain_units(case)
+        g = _balanced(case.A, case.B / ub, case.C / uc, case.D / ub / uc)
+        r = _balanced(rs.A, rs.B / ub, rs.C / uc, rs.D / ub / uc)
+        bound = bound / ub / uc
         err = grid_error(g, r, case.dt)
         few = axis_points(case.A, case.dt, 50)
         size = float(sigma_max(transfer(*g, few)).max(initial=0.0))
@@ -614,37 +642,80 @@ def test_shifted_bt(data):
     assert case.n == 0 or a > lam.real.max() - 1e-3 * safe_norm(case.A)
     if red.order:
         assert np.linalg.eigvals(red.sys.A).real.max() < a, case.recipe
-    bound = red.info["shifted_error_bound"]
+    ub, uc = _gain_units(case)
+    bound = red.info["shifted_error_bound"] / ub / uc
     pts = a + axis_points(case.A - a * np.eye(case.n), None, 300)
-    g = (case.A, case.B, case.C, case.D)
-    r = (red.sys.A, red.sys.B, red.sys.C, red.sys.D)
+    g = _balanced(case.A, case.B / ub, case.C / uc, case.D / ub / uc)
+    r = _balanced(red.sys.A, red.sys.B / ub, red.sys.C / uc, red.sys.D / ub / uc)
     err = float(sigma_max(transfer(*g, pts) - transfer(*r, pts)).max())
     size = float(sigma_max(transfer(*g, pts)).max())
     noise = 10 * (evaluation_noise(g, pts) + evaluation_noise(r, pts))
     assert err <= bound * (1 + 1e-6) + 1e-8 * size + noise, (err, bound, case.recipe)
 
 
-def _scipy_lqg(case):
-    a, b, c, d = case.A, case.B, case.C, case.D
+def _lqg_equations(case, rotate=False):
+    """The two LQG Riccati equations (A, B, Q, R) of `case` without cross terms, for scipy.
+
+    Built on the well-scaled coordinates of the build (:meth:`Case.unscaled`: the values
+    μ = √λ(XY) are invariant under a state transformation) and with the cross term
+    eliminated exactly rather than by the cancelling ``Q − S R⁻¹ Sᵀ``:
+    ``I − D (I + DᵀD)⁻¹ Dᵀ = (I + DDᵀ)⁻¹``, so the control equation is the one of
+    ``(A − B (I + DᵀD)⁻¹ DᵀC, B, Cᵀ (I + DDᵀ)⁻¹ C, I + DᵀD)`` and the filter equation
+    its dual (the same identity for the discrete equation, whose cross term is removed
+    by the same substitution). ``Q − S R⁻¹ Sᵀ`` loses about ε‖D‖² relative, 1e-6 at
+    ‖D‖ ≈ 1e5 (e.g. campaign recipe seed=51317090, D = 83890: scipy's μ₂ with the cross
+    term is 1.4e-5 off a 60-digit mpmath reference, ours 4e-7).
+    """
+    a, b, c, d = case.unscaled()
+    if rotate:  # the same system in a random orthogonal basis (see _lqg_reference)
+        q, _ = np.linalg.qr(np.random.default_rng(0).standard_normal((case.n, case.n)))
+        a, b, c = q.T @ a @ q, q.T @ b, c @ q
+    r_in = np.eye(case.m) + d.T @ d
+    r_out = np.eye(case.p) + d @ d.T
+
+    def whitened(r, x):  # r^{-1/2}-weighted Gram xᵀ r⁻¹ x, symmetric PSD by construction
+        w = sla.solve_triangular(np.linalg.cholesky(r), x, lower=True)
+        return w.T @ w
+
+    control = (a - b @ np.linalg.solve(r_in, d.T @ c), b, whitened(r_out, c), r_in)
+    filt = (a.T - c.T @ np.linalg.solve(r_out, d @ b.T), c.T, whitened(r_in, b.T), r_out)
+    return control, filt
+
+
+def _scipy_lqg(case, rotate=False):
     solve = sla.solve_discrete_are if case.dt is not None else sla.solve_continuous_are
-    x = solve(a, b, c.T @ c, np.eye(case.m) + d.T @ d, s=c.T @ d)
-    y = solve(a.T, c.T, b @ b.T, np.eye(case.p) + d @ d.T, s=b @ d.T)
+    (x, y) = (solve(*eq) for eq in _lqg_equations(case, rotate))
     return np.sort(np.sqrt(np.abs(np.linalg.eigvals(x @ y))))[::-1]
+
+
+def _lqg_reference(case):
+    """(μ², its uncertainty): scipy's squared characteristic values on the well-scaled
+    system, and how far they move when scipy solves the same equations in a random
+    orthogonal basis (a normwise perturbation of the data at rounding level, the
+    backward error of any stable method; cf. :func:`evaluation_noise`).
+
+    μ² are the eigenvalues of the symmetric ``Lᵀ Y L`` (``X = L Lᵀ``), so a perturbation
+    of X and Y moves all of them by at most the same absolute amount (Weyl): the
+    uncertainty is the largest observed shift, for every index (a single sample can be
+    small at one index by chance). Where μ is that ill conditioned no solver can be held
+    closer: e.g. recipe seed=13725140 (n=8, float32, cond X = 5e12) — scipy's and our X
+    and Y agree with 60-digit mpmath solutions to 1e-11, yet μ₃² from them is 6e-4 off
+    (scipy) / 5e-4 (ours) relative, at an absolute 1e-7 level the rotation reproduces."""
+    mu2 = _scipy_lqg(case) ** 2
+    shift = np.abs(_scipy_lqg(case, rotate=True) ** 2 - mu2)
+    return mu2, np.full(mu2.shape, shift.max(initial=0.0))
 
 
 def _scipy_lqg_ok(case):
     """Whether scipy finds accurate stabilizing solutions of both LQG Riccati equations."""
-    a, b, c, d = case.A, case.B, case.C, case.D
     discrete = case.dt is not None
     solve = sla.solve_discrete_are if discrete else sla.solve_continuous_are
-    pairs = [(a, b, c.T @ c, np.eye(case.m) + d.T @ d, c.T @ d),
-             (a.T, c.T, b @ b.T, np.eye(case.p) + d @ d.T, b @ d.T)]
-    for aa, bb, qq, rr, ss in pairs:
+    for aa, bb, qq, rr in _lqg_equations(case):
         try:
-            x = solve(aa, bb, qq, rr, s=ss)
+            x = solve(aa, bb, qq, rr)
         except Exception:
             return False
-        ok, stab = _care_check(aa, bb, qq, rr, None, ss, x, discrete, BOUNDARY_MARGIN)
+        ok, stab = _care_check(aa, bb, qq, rr, None, None, x, discrete, BOUNDARY_MARGIN)
         if not (ok and stab):
             return False
     return True
@@ -663,16 +734,10 @@ def test_lqg_bt(data):
             assert not _scipy_lqg_ok(case), (exc, case.recipe)  # scipy cannot solve it either
         return
     red = res
-    ref = _scipy_lqg(case) if case.n and _scipy_lqg_ok(case) else None
-    # With R = I + DᵀD (or I + DDᵀ) of condition above 1e8 the Riccati solutions are
-    # themselves that ill conditioned: scipy's and ours both reach residuals of 4e-16
-    # yet differ by 7e-5 (recipe seed=6854, n=16, ..., exp_b=3, exp_c=2, cond R = 2e10),
-    # so the characteristic values are compared with scipy's only below that.
-    if np.linalg.cond(np.eye(case.m) + case.D.T @ case.D) > 1e8 or \
-            np.linalg.cond(np.eye(case.p) + case.D @ case.D.T) > 1e8:
-        ref = None
-    if ref is not None:
-        assert np.allclose(red.hsv**2, ref**2, rtol=1e-5, atol=1e-8 * ref[0] ** 2), case.recipe
+    if case.n and _scipy_lqg_ok(case):
+        ref, noise = _lqg_reference(case)
+        err = np.abs(red.hsv**2 - ref)
+        assert np.all(err <= 1e-5 * ref + 1e-8 * ref[0] + 10 * noise), (err, noise, case.recipe)
     _check_reduction("lqg_bt", case, red, None, stable=False)
     mu = red.hsv
     assert np.all(np.diff(mu) <= 0) and np.all(mu >= 0)
