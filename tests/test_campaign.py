@@ -563,7 +563,11 @@ def _check_reduction(name, case, red, bound, *, stable=True):
         few = axis_points(case.A, case.dt, 50)
         size = float(sigma_max(transfer(*g, few)).max(initial=0.0))
         noise = 10 * (evaluation_noise(g, few) + evaluation_noise(r, few))
-        assert err <= bound * (1 + 1e-6) + 1e-8 * size + noise, \
+        # the balancing-free projection reports its conditioning (and warns when the
+        # rounding it amplifies exceeds the bound): allow that amplified rounding
+        amplified = 100 * np.finfo(float).eps * red.info.get("cond_projection", 0.0) * \
+            (float(red.hsv[0]) if len(red.hsv) else 0.0)
+        assert err <= bound * (1 + 1e-6) + 1e-8 * size + noise + amplified, \
             f"{name}: grid error {err:.3e} above the bound {bound:.3e}: {case.recipe}"
 
 

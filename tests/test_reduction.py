@@ -256,3 +256,31 @@ def test_repeated_value_definition_at_the_boundary():
     assert select_order(np.array([2.0, 1.0, outside, 0.5]), 2, None, bound) == 2
     # Trailing zeros are not a repeated value: cutting between them is allowed.
     assert select_order(np.array([2.0, 1.0, 0.0, 0.0]), 3, None, bound) == 3
+
+
+def test_balancing_free_reports_its_conditioning():
+    """Campaign case (10⁴ run): a defective 14-state system at its minimal order, the
+    last kept value σ₈ ≈ 5e-11 σ₁. Varga's Ti = (WᵀT)⁻¹Wᵀ has norm ≈ 1e8 there, so the
+    balancing-free model is ~1e-9 σ₁ off on a dense grid while the bound is 8e-15 σ₁
+    (the square-root method: 2e-14 σ₁). That is reported (cond_projection and a
+    LinAlgWarning) and the grid error stays within the reported amplified rounding;
+    at order 5 (σ₅ ≈ 6e-5 σ₁) there is no warning and the bound holds as is."""
+    from strategies import build_case, grid_error
+
+    c = build_case(seed=58081215, n=14, m=2, p=1, kind="defective", discrete=False,
+                   structure="uncontrollable")
+    g = (c.A, c.B, c.C, c.D)
+    with pytest.warns(gramian.exceptions.LinAlgWarning, match="balancing-free projection"):
+        red = gramian.balanced_truncation(c.given, 8, method="balfree")
+    cond = red.info["cond_projection"]
+    assert cond > 1e7 and any("balancing-free" in w for w in red.info["warnings"])
+    r = red.sys
+    err = grid_error(g, (r.A, r.B, r.C, r.D), None)
+    sqrt = gramian.balanced_truncation(c.given, 8, method="sqrt").sys
+    err_sqrt = grid_error(g, (sqrt.A, sqrt.B, sqrt.C, sqrt.D), None)
+    assert err_sqrt <= red.error_bound + 1e-12 * red.hsv[0] < err
+    assert err <= red.error_bound + 100 * np.finfo(float).eps * cond * red.hsv[0]
+    quiet = gramian.balanced_truncation(c.given, 5, method="balfree")  # no warning (filter: error)
+    r = quiet.sys
+    assert grid_error(g, (r.A, r.B, r.C, r.D), None) <= quiet.error_bound * (1 + 1e-6)
+    assert quiet.info["cond_projection"] < 1e6

@@ -8,13 +8,14 @@ product, the projections and the reduced matrices are computed in the Rust core.
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass, field
 from typing import Any, Callable, Optional
 
 import numpy as np
 
 from . import _core
-from .exceptions import UnstableSystemError
+from .exceptions import LinAlgWarning, UnstableSystemError
 from .systems import StateSpace, as_statespace
 from .systems import equilibrate as equilibrate_system
 
@@ -91,6 +92,28 @@ def _diagnostics(bal, info: dict, t: Optional[np.ndarray] = None) -> None:
     info["gramian_residuals"] = {"controllability": rp, "observability": rq}
     if t is not None:
         info["cond_T"] = _condition(t)
+
+
+def _balancing_free_conditioning(t, ti, values, r: int, info: dict) -> None:
+    """``info['cond_projection'] = ‖T‖₂ ‖Ti‖₂`` of the balancing-free projection (in the
+    coordinates it was computed in) and a ``LinAlgWarning`` when rounding amplified by
+    it, about ``ε ‖T‖ ‖Ti‖ σ₁``, exceeds ten times the error bound: ``T`` is
+    orthonormal but ``Ti = (Wᵀ T)⁻¹ Wᵀ`` grows like ``σ₁ / σ_r`` when the last kept
+    value is near the rounding level (e.g. 1e8 at σ₈ ≈ 5e-11 σ₁), and the transfer
+    function is then that much less accurate than the square-root method's."""
+    if r == 0 or not len(values) or values[0] == 0:
+        info["cond_projection"] = 1.0
+        return
+    cond = float(np.linalg.norm(t, 2) * np.linalg.norm(ti, 2))
+    info["cond_projection"] = cond
+    noise = np.finfo(float).eps * cond * float(values[0])
+    bound = tail_bound(values, r)
+    if noise > 10 * max(bound, len(values) * np.finfo(float).eps * float(values[0])):
+        msg = (f"the balancing-free projection is ill conditioned (‖T‖‖Ti‖ = {cond:.1e}): "
+               f"rounding may add about {noise:.1e} to the error, above the bound {bound:.1e}; "
+               "method='sqrt' does not have this amplification")
+        info.setdefault("warnings", []).append(msg)
+        warnings.warn(msg, LinAlgWarning, stacklevel=4)
 
 
 def _condition(t: np.ndarray) -> float:
@@ -276,7 +299,10 @@ def balanced_truncation(sys, order=None, *, tol=None, method="sqrt", equilibrate
         ‖B‖_F²)``, estimated from the Gramian factors in the equilibrated
         coordinates with 16 random probes: O(n²) work, within a factor
         0.57–1.46 of the exact value), ``cond_T`` (σ_max/σ_min of ``T``), ``minimal_order``,
-        ``equilibrated`` and timings.
+        ``equilibrated`` and timings. For ``'balfree'`` also ``cond_projection`` =
+        ``‖T‖₂ ‖Ti‖₂`` (computed coordinates): ``T`` is orthonormal, but ``Ti`` grows like
+        ``σ₁ / σ_r`` and rounding of about ``ε · cond_projection · σ₁`` can add to the
+        error; a ``LinAlgWarning`` says so when that exceeds ten times the bound.
     """
     if method not in ("sqrt", "balfree"):
         raise ValueError(f"method must be 'sqrt' or 'balfree', got {method!r}")
@@ -291,6 +317,8 @@ def _projected(sys, order, tol, projection: str, name: str, equilibrate) -> Redu
     t0 = time.perf_counter()
     parts = bal.truncate(r, projection)
     info["time_projection"] = time.perf_counter() - t0
+    if projection == "balfree":
+        _balancing_free_conditioning(parts[4], parts[5], values, r, info)
     t, ti = _unscaled(parts[4], parts[5], scaling)
     _diagnostics(bal, info, t)
     return Reduction(
