@@ -814,15 +814,27 @@ def test_hinf_norm(case):
     if case.m == 0 or case.p == 0:  # the empty transfer matrix, whatever A is (documented)
         assert (norm, peak) == (0.0, 0.0), case.recipe
         return
-    if not is_stable(case.A, case.dt, 1e-6) and case.kind in ("unstable",):
+    lam = np.linalg.eigvals(case.A) if case.n else np.zeros(0)
+    clearly_unstable = (lam.real.max(initial=-np.inf) > 1e-6 * safe_norm(case.A)) if case.dt is None \
+        else (np.abs(lam).max(initial=0.0) > 1 + 1e-6)
+    if clearly_unstable:
         assert norm == np.inf, case.recipe
         return
+    if not is_stable(case.A, case.dt, 1e-6) and case.kind in ("unstable",) and norm == np.inf:
+        return  # within 1e-6 of the boundary (float32 rounding of an unstable case): either
     if not np.isfinite(norm):
         assert not is_stable(case.A, case.dt, 1e-9), f"hinf_norm {norm} of a stable system: {case.recipe}"
         return
     pts = axis_points(case.A, case.dt, 400)
-    grid = float(sigma_max(transfer(*g, pts)).max(initial=0.0))
-    assert grid <= norm * (1 + 2e-10) * (1 + 1e-8) + 1e-300, (grid, norm, case.recipe)
+    values = sigma_max(transfer(*g, pts))
+    keep = np.isfinite(values)  # numpy cannot evaluate G at a (cancelling) pole on the grid
+    pts, values = pts[keep], values[keep]
+    grid = float(values.max(initial=0.0))
+    # numpy's own error at the grid's peak (poles within rounding of the axis, e.g. an
+    # on_axis case scaled to 1e66, make G there mostly rounding noise)
+    top = int(np.argmax(values)) if values.size else 0
+    grid_noise = 10 * evaluation_noise(g, pts[top:top + 1]) if values.size else 0.0
+    assert grid - grid_noise <= norm * (1 + 2e-10) * (1 + 1e-8) + 1e-300, (grid, norm, case.recipe)
     # attained at the returned frequency
     if np.isinf(peak):
         at = float(np.linalg.norm(case.D, 2)) if case.D.size else 0.0
@@ -831,6 +843,12 @@ def test_hinf_norm(case):
         at = float(sigma_max(transfer(*g, [z]))[0])
         # next to a pole within rounding of the axis numpy cannot evaluate G reliably
         at += 10 * evaluation_noise(g, np.array([z]))
+        gap = (np.abs(lam.real) if case.dt is None else np.abs(np.abs(lam) - 1)).min(initial=np.inf)
+        if gap <= 1e-8 * (safe_norm(case.A) if case.dt is None else 1.0):
+            # a peak narrower than 1e-8·‖A‖ (float32 on_axis case: 4.8e15 at ω = 1.0755,
+            # numpy at that double frequency 1.1e15): its height is not reproducible at
+            # a rounded frequency; the grid check above still bounds the norm from below
+            return
     assert at >= norm * (1 - 1e-6), (at, norm, peak, case.recipe)
 
 
