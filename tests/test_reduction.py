@@ -284,3 +284,12 @@ def test_balancing_free_reports_its_conditioning():
     r = quiet.sys
     assert grid_error(g, (r.A, r.B, r.C, r.D), None) <= quiet.error_bound * (1 + 1e-6)
     assert quiet.info["cond_projection"] < 1e6
+
+
+def test_tail_bound_beyond_the_largest_float_is_inf():
+    """Campaign case (10⁴ run, shifted_bt): Hankel values near 1e308 made ``2 Σ tail``
+    overflow with a numpy RuntimeWarning; the bound is then ∞, without a warning."""
+    from gramian.reduction import tail_bound
+
+    big = np.array([1.5e308, 1e308, 1.0])
+    assert tail_bound(big, 0) == np.inf and tail_bound(big, 2) == 2.0

@@ -154,8 +154,10 @@ def hsv(sys, *, equilibrate=True) -> np.ndarray:
 
 
 def tail_bound(values: np.ndarray, r: int) -> float:
-    """``2 Σ_{k>r} σ_k``: the H∞ error bound of balanced truncation / SPA at order r."""
-    return float(2.0 * np.sum(values[r:]))
+    """``2 Σ_{k>r} σ_k``: the H∞ error bound of balanced truncation / SPA at order r
+    (``inf`` when it exceeds the largest float, as for Hankel values near 1e308)."""
+    with np.errstate(over="ignore"):
+        return float(2.0 * np.sum(values[r:]))
 
 
 def check_order_or_tol(order, tol, n: int) -> Optional[int]:
