@@ -31,30 +31,38 @@ from gramian.interconnect import closed_loop_weighting
 from gramian.linalg import schur
 
 
+def problem(n):
+    """The plant (n states, 3 × 3) and its n-state LQG controller (scipy's CARE)."""
+    rng = np.random.default_rng(0)
+    m = p = 3
+    a = stable_matrix(n, rng)
+    b, c = rng.standard_normal((n, m)), rng.standard_normal((p, n))
+    f_gain = b.T @ sl.solve_continuous_are(a, b, np.eye(n), np.eye(m))
+    l_gain = sl.solve_continuous_are(a.T, c.T, np.eye(n), np.eye(p)) @ c.T
+    g = StateSpace(a, b, c)
+    return g, StateSpace(a - b @ f_gain - l_gain @ c, l_gain, f_gain, np.zeros((m, p)))
+
+
+def sb16ad(g, k, nr):
+    """SB16AD's weighted Hankel singular values of K (input weighting, K_s = −K)."""
+    import ctrlsys
+
+    f = np.asfortranarray
+    out = ctrlsys.sb16ad("C", "S", "S", "B", "I", "N", "F", g.n, g.m, g.p, k.n, nr, 0.0,
+                         f(g.A), f(g.B), f(g.C), f(g.D), f(k.A), f(-k.B), f(k.C), f(-k.D),
+                         0.0, 0.0)
+    assert out[8] == 0, out[8]
+    return np.asarray(out[6][: out[5]])
+
+
 def main(argv=None):
     """Time both sides interleaved and print one line."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=200)
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args(argv)
-    import ctrlsys
-
-    rng = np.random.default_rng(0)
-    n, m, p, nr = args.n, 3, 3, 20
-    a = stable_matrix(n, rng)
-    b, c = rng.standard_normal((n, m)), rng.standard_normal((p, n))
-    f_gain = b.T @ sl.solve_continuous_are(a, b, np.eye(n), np.eye(m))
-    l_gain = sl.solve_continuous_are(a.T, c.T, np.eye(n), np.eye(p)) @ c.T
-    g = StateSpace(a, b, c)
-    k = StateSpace(a - b @ f_gain - l_gain @ c, l_gain, f_gain, np.zeros((m, p)))
-    f = np.asfortranarray
-
-    def sb16ad():
-        out = ctrlsys.sb16ad("C", "S", "S", "B", "I", "N", "F", n, m, p, n, nr, 0.0,
-                             f(g.A), f(g.B), f(g.C), f(g.D), f(k.A), f(-k.B), f(k.C), f(-k.D),
-                             0.0, 0.0)
-        assert out[8] == 0, out[8]
-        return np.asarray(out[6][: out[5]])
+    n, nr = args.n, 20
+    g, k = problem(n)
 
     def ours():
         return compensator_reduction(g, k, nr, uncertainty="input")
@@ -66,7 +74,7 @@ def main(argv=None):
     best = {"ours": np.inf, "ref": np.inf, "red": np.inf, "schur": np.inf}
     outs = {}
     for _ in range(args.repeat):
-        for name, fn in (("ours", ours), ("ref", sb16ad), ("red", reduction_only),
+        for name, fn in (("ours", ours), ("ref", lambda: sb16ad(g, k, nr)), ("red", reduction_only),
                          ("schur", lambda: schur(a_w))):
             t0 = time.perf_counter()
             outs[name] = fn()

@@ -25,67 +25,35 @@ import time
 
 import numpy as np
 import scipy.linalg as sl
-from gramian import StateSpace, compensator_reduction, frequency_weighted_bt
+from gramian import compensator_reduction, frequency_weighted_bt
 from gramian import linalg as gl
-from gramian.benchmarks import stable_matrix
 from gramian.interconnect import closed_loop_weighting
 
-
-def weight(k, ports, rng):
-    """A random stable k-state weight with `ports` inputs and outputs (as bench_weighted)."""
-    a = stable_matrix(k, rng) - 0.5 * np.eye(k)
-    return StateSpace(a, rng.standard_normal((k, ports)), rng.standard_normal((ports, k)),
-                      rng.standard_normal((ports, ports)))
+import bench_compensator  # the problems and reference calls (benches/ is on sys.path)
+import bench_weighted
 
 
 def fwbt_problem():
-    """bench_weighted.py's problem and its AB09ID call (Enns, square-root, no scaling)."""
-    import ctrlsys
-
-    rng = np.random.default_rng(0)
-    n, m, p, nr = 400, 3, 3, 20
-    g = StateSpace(stable_matrix(n, rng), rng.standard_normal((n, m)), rng.standard_normal((p, n)))
-    wo, wi = weight(4, p, rng), weight(4, m, rng)
-    f = np.asfortranarray
-
-    def ref():
-        out = ctrlsys.ab09id("C", "S", "S", "B", "B", "N", "F", n, m, p, wo.n, wo.p, wi.n, wi.m,
-                             nr, 0.0, 0.0, 0.0, f(g.A), f(g.B), f(g.C), f(g.D), f(wo.A), f(wo.B),
-                             f(wo.C), f(wo.D), f(wi.A), f(wi.B), f(wi.C), f(wi.D), 0.0, 0.0)
-        assert out[14] == 0, out[14]
+    """bench_weighted.py's problem and its AB09ID call (Enns)."""
+    g, wo, wi = bench_weighted.problem(400)
 
     def ours():
-        frequency_weighted_bt(g, nr, input_weight=wi, output_weight=wo, method="enns",
+        frequency_weighted_bt(g, 20, input_weight=wi, output_weight=wo, method="enns",
                               equilibrate=False)
 
-    return "frequency_weighted_bt Enns, n = 400", ref, ours, [g.A]
+    return ("frequency_weighted_bt Enns, n = 400", lambda: bench_weighted.ab09id(g, wo, wi, 20, "S"),
+            ours, [g.A])
 
 
 def compensator_problem():
     """bench_compensator.py's problem and its SB16AD call."""
-    import ctrlsys
-
-    rng = np.random.default_rng(0)
-    n, m, p, nr = 200, 3, 3, 20
-    a = stable_matrix(n, rng)
-    b, c = rng.standard_normal((n, m)), rng.standard_normal((p, n))
-    f_gain = b.T @ sl.solve_continuous_are(a, b, np.eye(n), np.eye(m))
-    l_gain = sl.solve_continuous_are(a.T, c.T, np.eye(n), np.eye(p)) @ c.T
-    g = StateSpace(a, b, c)
-    k = StateSpace(a - b @ f_gain - l_gain @ c, l_gain, f_gain, np.zeros((m, p)))
-    f = np.asfortranarray
-
-    def ref():
-        out = ctrlsys.sb16ad("C", "S", "S", "B", "I", "N", "F", n, m, p, n, nr, 0.0,
-                             f(g.A), f(g.B), f(g.C), f(g.D), f(k.A), f(-k.B), f(k.C), f(-k.D),
-                             0.0, 0.0)
-        assert out[8] == 0, out[8]
+    g, k = bench_compensator.problem(200)
 
     def ours():
-        compensator_reduction(g, k, nr, uncertainty="input")
+        compensator_reduction(g, k, 20, uncertainty="input")
 
-    return ("compensator_reduction, n = 200 + 200", ref, ours,
-            [k.A, closed_loop_weighting(g, k).A])
+    return ("compensator_reduction, n = 200 + 200", lambda: bench_compensator.sb16ad(g, k, 20),
+            ours, [k.A, closed_loop_weighting(g, k).A])
 
 
 def main(argv=None):

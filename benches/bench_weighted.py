@@ -32,26 +32,33 @@ def weight(k, ports, rng):
                       rng.standard_normal((ports, ports)))
 
 
+def problem(n):
+    """The plant (n states, 3 × 3) and the 4th-order output and input weights."""
+    rng = np.random.default_rng(0)
+    g = StateSpace(stable_matrix(n, rng), rng.standard_normal((n, 3)), rng.standard_normal((3, n)))
+    return g, weight(4, 3, rng), weight(4, 3, rng)
+
+
+def ab09id(g, wo, wi, nr, job):
+    """AB09ID's weighted Hankel singular values (square-root BT, no scaling, JOBC = JOBO = job)."""
+    import ctrlsys
+
+    f = np.asfortranarray
+    out = ctrlsys.ab09id("C", job, job, "B", "B", "N", "F", g.n, g.m, g.p, wo.n, wo.p, wi.n, wi.m,
+                         nr, 0.0, 0.0, 0.0, f(g.A), f(g.B), f(g.C), f(g.D), f(wo.A), f(wo.B),
+                         f(wo.C), f(wo.D), f(wi.A), f(wi.B), f(wi.C), f(wi.D), 0.0, 0.0)
+    assert out[14] == 0, out[14]
+    return np.asarray(out[11][:g.n])
+
+
 def main(argv=None):
     """Time both sides interleaved and print one line per method."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=400)
     parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args(argv)
-    import ctrlsys
-
-    rng = np.random.default_rng(0)
-    n, m, p, nr = args.n, 3, 3, 20
-    g = StateSpace(stable_matrix(n, rng), rng.standard_normal((n, m)), rng.standard_normal((p, n)))
-    wo, wi = weight(4, p, rng), weight(4, m, rng)
-    f = np.asfortranarray
-
-    def ab09id(job):
-        out = ctrlsys.ab09id("C", job, job, "B", "B", "N", "F", n, m, p, wo.n, wo.p, wi.n, wi.m,
-                             nr, 0.0, 0.0, 0.0, f(g.A), f(g.B), f(g.C), f(g.D), f(wo.A), f(wo.B),
-                             f(wo.C), f(wo.D), f(wi.A), f(wi.B), f(wi.C), f(wi.D), 0.0, 0.0)
-        assert out[14] == 0, out[14]
-        return np.asarray(out[11][:n])
+    n, nr = args.n, 20
+    g, wo, wi = problem(n)
 
     print(f"{'method':<10}{'n':>6}  {'gramian s':>10}{'AB09ID s':>10}{'ratio':>8}"
           f"{'hsv rel diff':>14}{'×Schur':>8}")
@@ -61,7 +68,7 @@ def main(argv=None):
         best = {"ours": np.inf, "ref": np.inf, "schur": np.inf}
         outs = {}
         for _ in range(args.repeat):
-            for name, fn in (("ours", ours), ("ref", lambda: ab09id(job)),
+            for name, fn in (("ours", ours), ("ref", lambda: ab09id(g, wo, wi, nr, job)),
                              ("schur", lambda: schur(g.A))):
                 t0 = time.perf_counter()
                 outs[name] = fn()

@@ -87,6 +87,7 @@
 //! | the inverse | LAPACK `dgetrf` + `dgetri` |
 
 use crate::error::{require_shape, require_square, GramianError, Result};
+use crate::linalg::hammarling::require_finite;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::lu::partial_pivoting::{factor as lu, inverse as lu_inverse};
 use faer::linalg::matmul::matmul;
@@ -569,19 +570,6 @@ pub(crate) fn lyapunov_residual(
         s.norm_l2()
     };
     res / scale
-}
-
-fn require_finite(x: MatRef<'_, f64>, name: &str) -> Result<()> {
-    for j in 0..x.ncols() {
-        for i in 0..x.nrows() {
-            if !x[(i, j)].is_finite() {
-                return Err(GramianError::InvalidInput(format!(
-                    "{name} contains a non-finite entry at ({i}, {j})"
-                )));
-            }
-        }
-    }
-    Ok(())
 }
 
 #[cfg(test)]

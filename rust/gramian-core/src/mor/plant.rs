@@ -29,6 +29,7 @@
 //! the coupling block, one Schur form of `F`): this module only says which side.
 
 use crate::error::{require_shape, require_square, GramianError, Result};
+use crate::linalg::sylvester::require_finite;
 use crate::mor::weighted::{self, Weight, WeightSide};
 use faer::{Mat, MatRef, Par};
 
@@ -39,15 +40,6 @@ pub enum Uncertainty {
     Output,
     /// Input uncertainty: `Y`, observability Gramian of `W_o₋ · G_s`.
     Input,
-}
-
-fn require_finite(x: MatRef<'_, f64>, name: &str) -> Result<()> {
-    if !x.is_all_finite() {
-        return Err(GramianError::InvalidInput(format!(
-            "{name} has non-finite entries"
-        )));
-    }
-    Ok(())
 }
 
 /// The frequency-weighted Gramian `f(U)` of the stable part `(F, G, H)` of the

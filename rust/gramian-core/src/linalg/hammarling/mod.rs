@@ -324,7 +324,8 @@ fn check_stable(ev: c64, discrete: bool) -> Result<()> {
     Ok(())
 }
 
-fn require_finite(x: MatRef<'_, f64>, name: &str) -> Result<()> {
+/// Fails with [`GramianError::InvalidInput`] naming the first non-finite entry of `x`.
+pub(crate) fn require_finite(x: MatRef<'_, f64>, name: &str) -> Result<()> {
     for j in 0..x.ncols() {
         for i in 0..x.nrows() {
             if !x[(i, j)].is_finite() {
