@@ -212,6 +212,9 @@ pub fn log2_norm(m: MatRef<'_, f64>) -> f64 {
     acc.log2()
 }
 
+/// Below this a plain sum of squares may have lost terms to underflow.
+const SAFE_SUM: f64 = f64::from_bits((1023 - 900) << 52); // 2⁻⁹⁰⁰
+
 /// A 2-norm accumulated without overflow or underflow: `scale · √ssq`.
 #[derive(Clone, Copy)]
 struct Norm {
@@ -240,6 +243,19 @@ impl Norm {
         }
     }
 
+    /// The norm from a plain sum of squares `ssq` of some values when it is
+    /// safe: finite (no overflow) and at least [`SAFE_SUM`], so that the squares
+    /// lost to underflow (each below 2⁻¹⁰²²) cannot matter; otherwise the scaled
+    /// sum over `values()` (non-finite values skipped, as [`Norm::add`]).
+    fn checked<I: Iterator<Item = f64>>(ssq: f64, values: impl FnOnce() -> I) -> Self {
+        if ssq.is_finite() && ssq >= SAFE_SUM {
+            return Self { scale: 1.0, ssq };
+        }
+        let mut acc = Self::ZERO;
+        values().for_each(|x| acc.add(x));
+        acc
+    }
+
     /// `log2` of the norm (−∞ for zero).
     fn log2(self) -> f64 {
         self.scale.log2() + 0.5 * self.ssq.log2()
@@ -262,30 +278,41 @@ fn balance_in_place(
         let mut converged = true;
         for i in 0..n {
             // Norms with the diagonal (JLL) or without; the largest entries
-            // that the step moves (off the diagonal) for the range guard.
-            let (mut col, mut row) = (Norm::ZERO, Norm::ZERO);
+            // that the step moves (off the diagonal) for the range guard. Plain
+            // sums of squares first; the scaled sum only where they are unsafe.
+            let (mut col_ssq, mut row_ssq) = (0.0f64, 0.0f64);
             let (mut col_max, mut row_max) = (0.0f64, 0.0f64);
-            for k in 0..n {
-                let (x, y) = (a[(k, i)], a[(i, k)]);
+            let col_a = a.col_as_slice(i);
+            for (k, &x) in col_a.iter().enumerate() {
+                let y = a[(i, k)];
                 if k != i {
                     col_max = col_max.max(x.abs());
                     row_max = row_max.max(y.abs());
                 }
                 if k != i || jll {
-                    col.add(x);
-                    row.add(y);
+                    col_ssq += x * x;
+                    row_ssq += y * y;
                 }
             }
             if with_io {
                 for k in 0..c.nrows() {
-                    col.add(c[(k, i)]);
+                    col_ssq += c[(k, i)] * c[(k, i)];
                     col_max = col_max.max(c[(k, i)].abs());
                 }
                 for k in 0..b.ncols() {
-                    row.add(b[(i, k)]);
+                    row_ssq += b[(i, k)] * b[(i, k)];
                     row_max = row_max.max(b[(i, k)].abs());
                 }
             }
+            let keep = |k: usize| k != i || jll;
+            let col = Norm::checked(col_ssq, || {
+                let io = (0..c.nrows()).filter(|_| with_io).map(|k| c[(k, i)]);
+                (0..n).filter(|&k| keep(k)).map(|k| a[(k, i)]).chain(io)
+            });
+            let row = Norm::checked(row_ssq, || {
+                let io = (0..b.ncols()).filter(|_| with_io).map(|k| b[(i, k)]);
+                (0..n).filter(|&k| keep(k)).map(|k| a[(i, k)]).chain(io)
+            });
             if col.scale == 0.0 || row.scale == 0.0 {
                 continue; // a zero row or column (with its diagonal): nothing to balance
             }
