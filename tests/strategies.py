@@ -424,6 +424,11 @@ class Case:
     #: None: :meth:`unscaled` undoes it for references computed on the well-scaled system.
     state_scaling: np.ndarray | None = None
 
+    def __repr__(self):
+        # The recipe rebuilds the example; the matrices' repr (up to 40 × 40 of
+        # them) would trip hypothesis's "overly large repr" warning on a failure.
+        return self.recipe or f"Case(kind={self.kind!r}, n={self.n})"
+
     @property
     def n(self):
         return self.A.shape[0]
