@@ -429,6 +429,9 @@ class Case:
         # them) would trip hypothesis's "overly large repr" warning on a failure.
         return self.recipe or f"Case(kind={self.kind!r}, n={self.n})"
 
+    def _repr_pretty_(self, printer, cycle):  # hypothesis's printer prefers this
+        printer.text(repr(self))
+
     @property
     def n(self):
         return self.A.shape[0]
