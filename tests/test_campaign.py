@@ -785,11 +785,15 @@ def test_additive_decomposition(case):
     if n_s:
         assert is_stable(dec.stable.A, case.dt), case.recipe
     # G = G_s + G_u at points off the boundary
+    # The reference G is evaluated in the well-scaled coordinates of the build:
+    # numpy's evaluation of the badly scaled given realization is itself off (recipe
+    # seed=217904, spread 4.6: 3.8e-8 relative, ours 3e-15 off the well-scaled value).
+    a0, b0, c0, d0 = case.unscaled()
     rng = np.random.default_rng(0)
-    nu = safe_norm(case.A) or 1.0
+    nu = safe_norm(a0) or 1.0
     pts = (nu * (0.5 + rng.random(8)) * np.exp(1j * rng.uniform(0, 2 * np.pi, 8))) if case.dt is None \
         else 1.7 * np.exp(1j * rng.uniform(0, 2 * np.pi, 8))
-    g = transfer(case.A, case.B, case.C, case.D, pts)
+    g = transfer(a0, b0, c0, d0, pts)
     gs = transfer(dec.stable.A, dec.stable.B, dec.stable.C, dec.stable.D, pts)
     gu = transfer(dec.unstable.A, dec.unstable.B, dec.unstable.C, dec.unstable.D, pts)
     # numpy's evaluation overflows (1/s · B ≈ 1e400 times C = 0) at some extreme scales:
