@@ -145,7 +145,7 @@ def test_schur(data):
     n = a.shape[0]
     # the residual in units of a power of 2 near max |a| (exact), so that the
     # products neither overflow at 1e300 nor underflow at 1e-300
-    unit = 2.0 ** np.round(np.log2(np.abs(a).max())) if np.any(a) else 1.0
+    unit = 2.0 ** np.floor(np.log2(np.abs(a).max())) if np.any(a) else 1.0  # floor: 2^1024 overflows
     assert np.isfinite(t).all() and np.isfinite(z).all()
     assert _rel_residual_ok(z @ (t / unit) @ z.conj().T - a / unit, safe_norm(a / unit), n)
     assert _rel_residual_ok(z.conj().T @ z - np.eye(n), 1.0, n)

@@ -95,3 +95,19 @@ def test_poles_and_stability():
     assert np.allclose(np.sort(s.poles().real), [-1.0, 0.5])
     assert StateSpace(np.diag([0.5, -0.9]), np.ones((2, 1)), np.ones((1, 2)), dt=1.0).is_stable()
     assert gramian.StateSpace is StateSpace
+
+
+def test_poles_of_a_badly_scaled_matrix_are_those_of_the_well_scaled_one():
+    # Campaign recipe seed=21765885: a stable discrete system in coordinates scaled by
+    # 10^±5.4; the Schur form of the given A is backward stable but its eigenvalues
+    # were 15× off (spectral radius 13.9 instead of 0.905) before the balancing.
+    rng = np.random.default_rng(21765885)
+    a0 = rng.standard_normal((25, 25))
+    a0 *= 0.9 / np.max(np.abs(np.linalg.eigvals(a0)))
+    d = 10.0 ** rng.uniform(-5.4, 5.4, 25)
+    a = a0 * d[None, :] / d[:, None]  # D⁻¹ A₀ D
+    s = StateSpace(a, np.ones((25, 1)), np.ones((1, 25)), dt=1.0)
+    ref = np.linalg.eigvals(a0)
+    poles = s.poles()
+    assert max(np.min(np.abs(poles - z)) for z in ref) <= 1e-12
+    assert s.is_stable()

@@ -135,12 +135,18 @@ class StateSpace:
 
 
 def schur_poles(a: np.ndarray) -> np.ndarray:
-    """Eigenvalues of the real square matrix `a`, read off the core's real Schur form."""
+    """Eigenvalues of the real square matrix `a`, read off the core's real Schur form
+    of its balanced ``D⁻¹ a D`` (diagonal powers of 2, exact: ``dgebal`` as in LAPACK's
+    eigenvalue drivers). Without the balancing the eigenvalues of a badly scaled `a` can
+    be far off although the Schur form is backward stable (a 25-state matrix with
+    entries from 1e-13 to 1e9: spectral radius 13.9 instead of 0.905)."""
     from . import _core
 
-    if a.shape[0] == 0:
+    n = a.shape[0]
+    if n == 0:
         return np.zeros(0, dtype=complex)
-    t, _ = _core.schur_real(a)
+    balanced, *_ = _core.equilibrate(a, np.zeros((n, 0)), np.zeros((0, n)), "state", True)
+    t, _ = _core.schur_real(balanced)
     return _core.schur_eigenvalues(t)
 
 
