@@ -100,7 +100,7 @@ def matrices(draw, *, square=True, allow_complex=True, max_n=MAX_N, rows=None, c
         x = raw_matrix(rng, r, c, draw(entry_styles)) * 10.0 ** draw(exponents(limit))
         if dtype == "complex":
             x = x + 1j * raw_matrix(rng, r, c, "normal") * np.abs(x).max(initial=0.0)
-    x = clip_tiny(x.real) + (1j * clip_tiny(x.imag) if np.iscomplexobj(x) else 0)
+        x = clip_tiny(x.real) + (1j * clip_tiny(x.imag) if np.iscomplexobj(x) else 0)
     return dress(np.asarray(x), dtype, draw(layouts))
 
 
