@@ -363,7 +363,7 @@ def _balanced_setup(sys, method_name: str, order, tol, bound=None, equilibrate=T
             return tail_bound(v, r) + extra
     else:
         def at_order(v, r):
-            return bound(v, r, nmin)
+            return bound(v, r, nmin) + extra
     r = select_order(values, order, tol, at_order, max_order=nmin, info=info)
     info["equilibrated"] = scaling is not None
     return s, bal, values, r, info, scaling

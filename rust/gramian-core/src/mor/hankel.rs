@@ -45,10 +45,24 @@
 //! `C`) keeps the Gramians, hence balancing, the Hankel singular values and the
 //! ∞-norm; the continuous result is mapped back.
 //!
-//! | here | SLICOT |
+//! Gramian route: everything above starts from the balanced minimal
+//! realization `G_min` of order `n_min =` [`Balancer::minimal_order`] (the
+//! square-root truncation of the [`Balancer`]), whatever produced the
+//! Gramian factors ([`crate::mor::route`]). With the certified sign (Smith)
+//! factors of rank `k ≪ n`, `n_min ≤ k`:
+//! the only `O(n³)` work is the factors' iteration and the `O(n² k)`
+//! projection, and the all-pass step, the stable/antistable split and the
+//! D-term run on `n_min` states. The values the factor compression removed
+//! (reported as 0, each below [`crate::mor::route::GramianRoute::hsv_floor`])
+//! are not in `G_min`: `‖G − G_min‖∞ ≤ 2 Σ` of them, which the caller adds to
+//! the bound (Python: `compression_bound`, as for balanced truncation), and
+//! [`HankelApproximation::hinf_error`] is `‖G_min − G_r‖∞`.
+//!
+//! | here | SLICOT / published |
 //! | --- | --- |
 //! | [`hankel_norm_approximation`] | `AB09CD` (its `U₀`; the D term of Glover's §9 when smaller) |
 //! | [`dilated_coupling`] | Glover (1984) Theorem 6.3 with the dilation of a partial isometry |
+//! | on sign-function factors | Benner, Quintana-Ortí, Quintana-Ortí, "Computing optimal Hankel norm approximations of large-scale systems", CDC 2004 |
 
 use crate::error::{GramianError, Result};
 use crate::mor::balance::{Balancer, Projection, Reduced};
@@ -89,7 +103,8 @@ pub struct HankelApproximation {
     /// Hankel singular values of the antistable part `F(−s)`; in exact arithmetic
     /// `σ_{k+r+1}, …` of the minimal realization.
     pub antistable_hsv: Vec<f64>,
-    /// `‖G − G_r‖∞` of the returned model (Hamiltonian level sets, tolerance 1e-10).
+    /// `‖G_min − G_r‖∞` of the returned model, `G_min` the balanced minimal
+    /// realization it was computed from (Hamiltonian level sets, tolerance 1e-10).
     pub hinf_error: f64,
     /// Bound on cond₂ of the stable/antistable decoupling of `Â`.
     pub decoupling_cond: f64,
@@ -811,5 +826,48 @@ mod tests {
         assert!(matches!(err, GramianError::InvalidInput(_)));
         let h = hankel_norm_approximation(&bal, 2, Par::Seq).unwrap();
         assert_eq!((h.reduced.a.nrows(), h.multiplicity), (2, 2));
+    }
+    #[test]
+    fn sign_route_gives_the_schur_path_model() {
+        use crate::mor::route::{GramianMethod, GramianSolver, SIGN_MIN_ORDER};
+        // G/√n − 2.5 I (Hurwitz), 3 inputs, 2 outputs.
+        let n = SIGN_MIN_ORDER + 20;
+        let mut rng = StdRng::seed_from_u64(11);
+        let g = random(n, n, &mut rng);
+        let s = 1.0 / (n as f64).sqrt();
+        let a = Mat::from_fn(n, n, |i, j| s * g[(i, j)] - if i == j { 2.5 } else { 0.0 });
+        let (b, c) = (random(n, 3, &mut rng), random(2, n, &mut rng));
+        let d = Mat::<f64>::zeros(2, 3);
+        let with = |solver| {
+            Balancer::with_solver(
+                a.as_ref(),
+                b.as_ref(),
+                c.as_ref(),
+                d.as_ref(),
+                false,
+                solver,
+                Par::Seq,
+            )
+            .unwrap()
+        };
+        let (sign, schur) = (with(GramianSolver::Sign), with(GramianSolver::Schur));
+        assert_eq!(sign.route().method, GramianMethod::Sign);
+        // The all-pass step works on the factors' rank, not on n.
+        assert!(sign.minimal_order() < n / 2);
+        let hs = hankel_norm_approximation(&sign, 8, Par::Seq).unwrap();
+        let hz = hankel_norm_approximation(&schur, 8, Par::Seq).unwrap();
+        assert!((hs.sigma - hz.sigma).abs() <= 1e-8 * hz.sigma);
+        assert!((hs.hinf_error - hz.hinf_error).abs() <= 1e-6 * hz.hinf_error);
+        let (rs, rz) = (&hs.reduced, &hz.reduced);
+        assert_eq!(rs.a.nrows(), 8);
+        // ‖G_sign − G_schur‖∞ of the two reduced models (both stable).
+        let diff = error_norm(
+            (rs.a.as_ref(), rs.b.as_ref(), rs.c.as_ref(), rs.d.as_ref()),
+            (rz.a.as_ref(), rz.b.as_ref(), rz.c.as_ref()),
+            rz.d.as_ref(),
+            Par::Seq,
+        )
+        .unwrap();
+        assert!(diff <= 1e-7 * hz.hinf_error, "{diff:e}");
     }
 }
