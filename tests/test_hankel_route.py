@@ -12,6 +12,8 @@ refined frequency grids (``conftest.dense_grid_hinf``; never our ``hinf_norm``).
 
 from __future__ import annotations
 
+import importlib.util
+
 import numpy as np
 import pytest
 
@@ -138,7 +140,13 @@ def test_discrete_time_takes_the_smith_route():
     theta = np.linspace(0, np.pi, 400)
     gs, gz = unit_circle_response(smith.sys, theta), unit_circle_response(schur.sys, theta)
     assert np.max(np.abs(gs - gz)) <= 1e-8 * np.max(np.abs(gz))
-    assert dense_grid_hinf(error_system(sys, smith.sys)) <= smith.error_bound
+    ours = dense_grid_hinf(error_system(sys, smith.sys))
+    assert smith.hsv[6] * (1 - 1e-7) <= ours <= smith.error_bound
+    # No worse than AB09CD (DICO = 'D') on the unit circle (where ctrlsys is installed).
+    if importlib.util.find_spec("ctrlsys") is not None:
+        ref, ref_hsv = ab09cd(sys, 6)
+        assert hsv_gap(smith.hsv, ref_hsv) <= 1e-8
+        assert ours <= dense_grid_hinf(error_system(sys, ref)) * (1 + 1e-6)
 
 
 @pytest.mark.parametrize("bad", ["fast", None, 1])
