@@ -54,7 +54,8 @@ def ab09cd(a, b, c, d, order):
 
     n, m, p = a.shape[0], b.shape[1], c.shape[0]
     f = [np.array(x, dtype=float, order="F", copy=True) for x in (a, b, c, d)]
-    ar, br, cr, dr, nr, hsv, nmin, iwarn, info = ctrlsys.ab09cd("C", "N", "F", n, m, p, order, *f, 0.0, 0.0)
+    ar, br, cr, dr, nr, hsv, nmin, _, info = ctrlsys.ab09cd("C", "N", "F", n, m, p, order, *f,
+                                                            0.0, 0.0)
     if info != 0:
         raise RuntimeError(f"AB09CD info = {info}")
     return StateSpace(ar[:nr, :nr], br[:nr], cr[:, :nr], dr), np.asarray(hsv), nmin
@@ -73,7 +74,8 @@ class Response:
 
     def __call__(self, w):
         w = np.asarray(w, dtype=float)
-        return np.einsum("ik,wk,kj->wij", self.cv, 1.0 / (1j * w[:, None] - self.lam[None, :]), self.vb) + self.d
+        resolvent = 1.0 / (1j * w[:, None] - self.lam[None, :])
+        return np.einsum("ik,wk,kj->wij", self.cv, resolvent, self.vb) + self.d
 
 
 def grid_hinf(g, gr, *, points=4000, peaks=6):
@@ -115,7 +117,8 @@ def main():
     print(f"RAYON_NUM_THREADS={os.environ.get('RAYON_NUM_THREADS')} "
           f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}")
     r = args.order
-    print(f"{'n':>5} {'ours s':>7} {'ab09cd s':>8} {'ratio':>6} {'ours cpu':>8} {'ab cpu':>7} {'cpu ratio':>9}"
+    print(f"{'n':>5} {'ours s':>7} {'ab09cd s':>8} {'ratio':>6} "
+          f"{'ours cpu':>8} {'ab cpu':>7} {'cpu ratio':>9}"
           + (f" {'schur s':>7} {'ab09cd/schur':>12}" if args.schur else "")
           + f" {'route':>6} {'it':>3} {'nmin':>5} {'hsv rel':>8}")
     quality = []

@@ -143,4 +143,6 @@ def hankel_norm_approximation(sys, order=None, *, tol=None, equilibrate=True,
     )
 
 
-hankel_norm_approximation.__doc__ = hankel_norm_approximation.__doc__.replace("{solver}", _SOLVER_DOC)
+hankel_norm_approximation.__doc__ = hankel_norm_approximation.__doc__.replace(
+    "{solver}", _SOLVER_DOC
+)
