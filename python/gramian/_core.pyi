@@ -71,7 +71,7 @@ def weighted_balancer(
     a: F, b: F, c: F, d: F, discrete: bool,
     input_weight: tuple[F, F, F, F] | None, output_weight: tuple[F, F, F, F] | None,
     variant: str, input_schur: tuple[F, F] | None = None,
-    output_schur: tuple[F, F] | None = None,
+    output_schur: tuple[F, F] | None = None, solver: str = "schur",
 ) -> tuple[Balancer, F | None, F | None, tuple[float, float]]: ...
 def closed_loop(
     plant: Sys, controller: Sys, discrete: bool

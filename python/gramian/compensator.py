@@ -33,7 +33,7 @@ import numpy as np
 from . import _core
 from .reduction import Reduction
 from .systems import StateSpace, as_statespace
-from .weighted import _check_method, _reduce
+from .weighted import _check_method, _check_route, _reduce
 
 __all__ = ["compensator_reduction"]
 
@@ -56,7 +56,7 @@ def _closed_loop(plant: StateSpace, controller: StateSpace):
 
 
 def compensator_reduction(plant, controller, order, *, uncertainty="input",
-                          method="enns") -> Reduction:
+                          method="enns", solver="auto") -> Reduction:
     """Reduce a compensator with Enns' closed-loop weighting (Table IV.1).
 
     The loop is ``u = −K y`` around the plant ``G``. With the closed-loop
@@ -87,6 +87,14 @@ def compensator_reduction(plant, controller, order, *, uncertainty="input",
     method : {'enns', 'enhanced', 'wsl'}, keyword-only
         Weighted Gramians of :func:`frequency_weighted_bt`. With one weight,
         Enns' method already gives a stable ``K_r`` part for a stable ``K``.
+    solver : {'auto', 'schur', 'sign'}, keyword-only
+        The Gramian route of :func:`frequency_weighted_bt`. The closed loop's
+        real Schur form is computed anyway (for the loop check and ``E_inf``)
+        and given to the weighted Gramians, so ``'auto'`` takes the Schur path,
+        whose main cost is then paid already; ``'sign'`` (``method='enns'``
+        only) runs the certified sign (discrete: squared Smith) iteration on the
+        cascade ``K·W`` (or ``W·K``) of ``K.n + G.n + K.n`` states instead.
+        ``info['gramian_method']`` says which ran.
 
     Returns
     -------
@@ -103,7 +111,8 @@ def compensator_reduction(plant, controller, order, *, uncertainty="input",
     ValueError
         Incompatible plant and controller dimensions, different time domains,
         a loop with the full controller that is ill posed or unstable, `order`
-        out of range, unknown `uncertainty` or `method`.
+        out of range, unknown `uncertainty`, `method` or `solver` (or
+        ``solver='sign'`` with a method other than ``'enns'``).
     """
     if uncertainty not in _UNCERTAINTY:
         raise ValueError(f"uncertainty must be 'input' or 'output', got {uncertainty!r}")
@@ -126,6 +135,7 @@ def compensator_reduction(plant, controller, order, *, uncertainty="input",
             f"got {order!r}"
         )
     _check_method(method)
+    _check_route(method, solver)
     try:
         w, schur, poles, stable = _closed_loop(g, k)
     except ValueError as exc:
@@ -143,7 +153,8 @@ def compensator_reduction(plant, controller, order, *, uncertainty="input",
     inputs = uncertainty == "input"
     wi, wo = (w, None) if inputs else (None, w)
     schurs = (schur, None) if inputs else (None, schur)
-    red = _reduce(k, int(order), None, wi, wo, method, equilibrate=True, schurs=schurs)
+    red = _reduce(k, int(order), None, wi, wo, method, equilibrate=True, schurs=schurs,
+                  solver=solver)
     e_inf, peak = _core.compensator_error(_tuple(g), _tuple(k), _tuple(red.sys), schur,
                                           uncertainty, g.dt is not None, 1e-10)
     if g.dt is not None:

@@ -21,8 +21,10 @@ from .exceptions import UnstableSystemError
 from .norms import hinf_norm
 from .reduction import (
     Reduction,
+    _check_solver,
     _condition,
     _equilibrated,
+    _route_info,
     _unscaled,
     check_order_or_tol,
     select_order,
@@ -89,7 +91,7 @@ def _check_method(method) -> None:
 
 
 def frequency_weighted_bt(sys, order=None, *, input_weight=None, output_weight=None,
-                          method="enns", tol=None, equilibrate=True) -> Reduction:
+                          method="enns", tol=None, equilibrate=True, solver="auto") -> Reduction:
     """Frequency-weighted balanced truncation (Enns) and its stable variants.
 
     Reduces ``G`` so that ``‖W_o (G − G_r) W_i‖∞`` is small. The weighted
@@ -143,6 +145,28 @@ def frequency_weighted_bt(sys, order=None, *, input_weight=None, output_weight=N
     equilibrate : bool, keyword-only
         Equilibrate the state of `sys` first (default True), as in
         :func:`balanced_truncation`.
+    solver : {'auto', 'schur', 'sign'}, keyword-only
+        How the weighted Gramians are computed. ``'schur'``: block by block in
+        one real Schur form of ``A`` (Sylvester equations for the coupling
+        blocks, Hammarling factors; SLICOT AB09ID's path). ``'sign'``: the
+        level-3 route of :func:`balanced_truncation` on the full cascade
+        ``W_o·G·W_i`` (its realization is block triangular, so the rows of the
+        plant's states of its Gramian factors factor Enns' ``P`` and ``Q``
+        exactly): one certified dual matrix sign iteration in continuous time,
+        the squared Smith iteration in discrete time, with the certification of
+        :func:`balanced_truncation` (an exception with the reason when it
+        fails). Only for ``method='enns'``: the enhanced and WSL variants modify
+        the right-hand sides ``X``, ``Y`` built from the coupling blocks before
+        a second Lyapunov solve, so they always take the Schur path
+        (``'sign'`` with them is a ``ValueError``). ``'auto'`` (default): the
+        level-3 route for ``method='enns'`` when the cascade has at least
+        ``SIGN_MIN_ORDER`` (discrete: ``SMITH_MIN_ORDER``) states, falling back
+        to the Schur path whenever it is not certified; the Schur path
+        otherwise. ``info['gramian_method']`` (``'sign'``, ``'smith'`` or
+        ``'schur'``) and ``info['gramian_fallback']`` (None or why the level-3
+        route was not used) report it; on the level-3 route the weighted
+        singular values beyond the factor rank are exactly ``0.0`` (each below
+        ``info['hsv_floor']``).
 
     Returns
     -------
@@ -156,51 +180,70 @@ def frequency_weighted_bt(sys, order=None, *, input_weight=None, output_weight=N
         ``rhs_min_eig`` (smallest eigenvalue of ``X`` and ``Y`` relative to their
         largest magnitude, for the modified variants; negative means the
         right-hand side was indefinite and modified), ``wsl_factors``
-        (``‖W_o L‖∞``, ``‖K W_i‖∞``) and timings.
+        (``‖W_o L‖∞``, ``‖K W_i‖∞``), ``gramian_method``, ``gramian_fallback``,
+        ``hsv_floor`` (and ``sign_iterations``, ``sign_residuals`` or the
+        ``smith_`` ones on the level-3 route; residuals of the cascade's
+        Gramians) and timings.
 
     Raises
     ------
     ValueError
-        Bad `order`/`tol`/`method`; a weight that is unstable, improper, in the
+        Bad `order`/`tol`/`method`/`solver` (``'sign'`` needs ``method='enns'``); a weight that is unstable, improper, in the
         other time domain or of incompatible dimensions (the message says which).
     """
     s = as_statespace(sys)
     _check_method(method)
+    _check_route(method, solver)
     wi = _weight(input_weight, "input_weight", s, s.m, "input")
     wo = _weight(output_weight, "output_weight", s, s.p, "output")
     order = check_order_or_tol(order, tol, s.n)
     if tol is not None and (not np.isfinite(tol) or tol < 0):
         raise ValueError(f"tol must be a nonnegative number, got {tol!r}")
-    return _reduce(s, order, tol, wi, wo, method, equilibrate)
+    return _reduce(s, order, tol, wi, wo, method, equilibrate, solver=solver)
 
 
-def _reduce(s, order, tol, wi, wo, method, equilibrate, schurs=(None, None)) -> Reduction:
+def _check_route(method, solver) -> None:
+    """``ValueError`` unless `solver` is a solver name usable with `method`."""
+    _check_solver(solver)
+    if solver == "sign" and method != "enns":
+        raise ValueError(
+            f"solver='sign' computes Enns' Gramians only; method={method!r} modifies the "
+            "Lyapunov right-hand sides and needs the Schur path (use solver='schur' or 'auto')"
+        )
+
+
+def _reduce(s, order, tol, wi, wo, method, equilibrate, schurs=(None, None),
+            solver="auto") -> Reduction:
     """Run :func:`frequency_weighted_bt` on validated arguments.
 
     `wi`, `wo` are stable weights of matching dimensions or None: the stable path,
     or the split one when the plant is unstable. `schurs` holds, for `wi` and
     `wo`, a real Schur form ``(T, Z)`` of the weight's ``A`` that the caller has
-    already (or None): the core checks and reuses it instead of computing it again.
+    already (or None): the core checks and reuses it instead of computing it again
+    (and ``solver='auto'`` then takes the Schur path). `solver` as in
+    :func:`frequency_weighted_bt`.
     """
     _check_method(method)
+    _check_route(method, solver)
     name = f"frequency_weighted_bt/{method}"
     try:
-        return _stable(s, order, tol, wi, wo, method, name, equilibrate, schurs)
+        return _stable(s, order, tol, wi, wo, method, name, equilibrate, schurs, solver)
     except UnstableSystemError as exc:
         if "plant" not in str(exc):
             raise
-    return _unstable(s, order, tol, wi, wo, method, name, equilibrate, schurs)
+    return _unstable(s, order, tol, wi, wo, method, name, equilibrate, schurs, solver)
 
 
-def _stable(s, order, tol, wi, wo, method, name, equilibrate, schurs) -> Reduction:
+def _stable(s, order, tol, wi, wo, method, name, equilibrate, schurs, solver) -> Reduction:
     work, scaling = _equilibrated(s, equilibrate)
     info: dict[str, Any] = {"n_unstable": 0}
     t0 = time.perf_counter()
     bal, k, lo, ratios = _core.weighted_balancer(
         work.A, work.B, work.C, work.D, work.dt is not None, _parts(wi), _parts(wo), method,
-        input_schur=schurs[0], output_schur=schurs[1],
+        input_schur=schurs[0], output_schur=schurs[1], solver=solver,
     )
     info["time_gramians"] = time.perf_counter() - t0
+    _route_info(bal, info)
     values = np.asarray(bal.hsv())
     nmin = info["minimal_order"] = bal.minimal_order()
     if method != "enns":
@@ -247,7 +290,7 @@ def _wsl_factor(wi, wo, k, lo_mat, info) -> Optional[float]:
     return lo * ki
 
 
-def _unstable(s, order, tol, wi, wo, method, name, equilibrate, schurs) -> Reduction:
+def _unstable(s, order, tol, wi, wo, method, name, equilibrate, schurs, solver) -> Reduction:
     work, scaling = _equilibrated(s, equilibrate)
     dec = additive_decomposition(work)
     gs, gu = dec.stable, dec.unstable
@@ -264,7 +307,7 @@ def _unstable(s, order, tol, wi, wo, method, name, equilibrate, schurs) -> Reduc
                          error_bound=0.0 if method == "wsl" else None,
                          T=np.eye(s.n), Ti=np.eye(s.n), info={**info, "stable": False})
     red = _stable(gs, None if order is None else order - n_u, tol, wi, wo, method, name, False,
-                  schurs)
+                  schurs, solver)
     for key, value in red.info.items():
         info[key] = info.get("warnings", []) + list(value) if key == "warnings" else value
     info["n_unstable"] = n_u

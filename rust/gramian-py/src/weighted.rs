@@ -3,6 +3,7 @@
 use crate::balance::PyBalancer;
 use crate::convert::{parallelism, system_view, to_numpy, view, SystemPy};
 use crate::errors::run;
+use gramian_core::mor::route::GramianSolver;
 use gramian_core::mor::weighted::{self, Variant};
 use numpy::{PyArray2, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
@@ -21,9 +22,11 @@ pub(crate) fn schur_view<'a>(s: &'a SchurPy<'_>) -> PyResult<weighted::SchurForm
 /// data of `(A, B, C, D)` with the frequency-weighted Gramians of `variant`
 /// ('enns', 'enhanced', 'wsl'); `K`, `L` (`B = B̃ K`, `C = L C̃`) for 'wsl' only.
 /// `input_schur`/`output_schur`: a real Schur form `(T, Z)` of that weight's `A`
-/// the caller has already (checked, not recomputed).
+/// the caller has already (checked, not recomputed). `solver` ('auto',
+/// 'schur', 'sign'): the Gramian route (core `weighted_balancer_schur`); the
+/// balancer's `route()` reports it.
 #[pyfunction]
-#[pyo3(signature = (a, b, c, d, discrete, input_weight, output_weight, variant, input_schur=None, output_schur=None))]
+#[pyo3(signature = (a, b, c, d, discrete, input_weight, output_weight, variant, input_schur=None, output_schur=None, solver="schur"))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn weighted_balancer<'py>(
     py: Python<'py>,
@@ -37,6 +40,7 @@ fn weighted_balancer<'py>(
     variant: &str,
     input_schur: Option<SchurPy<'py>>,
     output_schur: Option<SchurPy<'py>>,
+    solver: &str,
 ) -> PyResult<(PyBalancer, Option<Arr<'py>>, Option<Arr<'py>>, (f64, f64))> {
     let variant = match variant {
         "enns" => Variant::Enns,
@@ -45,6 +49,16 @@ fn weighted_balancer<'py>(
         _ => {
             return Err(PyValueError::new_err(format!(
                 "unknown variant {variant:?}"
+            )))
+        }
+    };
+    let solver = match solver {
+        "auto" => GramianSolver::Auto,
+        "schur" => GramianSolver::Schur,
+        "sign" => GramianSolver::Sign,
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "solver must be 'auto', 'schur' or 'sign', got {solver:?}"
             )))
         }
     };
@@ -74,6 +88,7 @@ fn weighted_balancer<'py>(
             wo.map(|w| (w, so)),
             variant,
             discrete,
+            solver,
             parallelism(av.nrows()),
         )
     })?;

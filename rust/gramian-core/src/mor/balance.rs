@@ -223,6 +223,13 @@ impl Balancer {
         })
     }
 
+    /// `self` with the route that produced its factors, for callers that
+    /// computed them themselves ([`crate::mor::weighted`]).
+    pub fn with_route(mut self, route: GramianRoute) -> Self {
+        self.route = route;
+        self
+    }
+
     /// Which solver produced the Gramian factors, and why (see
     /// [`crate::mor::route`]).
     pub fn route(&self) -> &GramianRoute {

@@ -56,6 +56,32 @@
 //! [`weighted_gramian`] returns one side's Enns block `P11` (`Q11`) as a matrix
 //! (for Enns' plant reduction, [`crate::mor::plant`]).
 //!
+//! **Level-3 route** ([`weighted_balancer_schur`] with [`GramianSolver`], Enns'
+//! variant only). The full cascade `u → W_i → G → W_o` ([`series`], states
+//! `[x_w; x; x_v]`) has the block lower triangular
+//!
+//! ```text
+//! Â = [A_w 0 0; B C_w  A  0; B_v D C_w  B_v C  A_v],  B̂ = [B_w; B D_w; B_v D D_w],
+//! Ĉ = [D_v D C_w  D_v C  C_v]
+//! ```
+//!
+//! so its controllability Gramian's leading `(x_w, x)` block is the Gramian `P̄`
+//! of `G W_i` (those states do not see `x_v`) and its observability Gramian's
+//! trailing `(x, x_v)` block is that of `W_o G` (`Âᵀ` is upper triangular). ONE
+//! certified dual sign iteration (squared Smith in discrete time) on `Â`,
+//! [`crate::mor::route::gramian_factors`] with [`GramianSolver::Sign`], gives
+//! factors `P̂ = R Rᵀ`, `Q̂ = L Lᵀ`; the `x` rows of `R` and `L` factor `P11` and
+//! `Q11` exactly (up to the certified residual), and enter the balancing SVD
+//! as they are (low rank, basis `Z = I`). The certification and its thresholds
+//! are the route's ([`crate::mor::route`]); [`GramianSolver::Auto`] tries this
+//! route when the cascade has at least [`SIGN_MIN_ORDER`] (discrete:
+//! [`SMITH_MIN_ORDER`]) states and no weight's Schur form is given (with a given
+//! form, as for the compensator's closed loop, the Schur path's main cost is
+//! paid already), and falls back to the Schur path on any failure, keeping the
+//! reason in [`GramianRoute::fallback`]. The enhanced and WSL variants modify
+//! the right-hand side `X` built from `P12`, `P22` before a second Lyapunov
+//! solve: they stay on the Schur path (a forced `Sign` is refused for them).
+//!
 //! | here | paper / SLICOT |
 //! | --- | --- |
 //! | [`weighted_gramian`] | Enns (1984), paper 002 Table III.1 (one side); `AB09IY` (`JOBC`/`JOBO = 'S'`), the matrix instead of its factor |
@@ -64,6 +90,7 @@
 //! | [`Variant::Wsl`] | Wang, Sreeram & Liu, IEEE TAC 44 (1999) |
 //! | [`weighted_balancer`] + [`Balancer::truncate`] | `AB09ID` (`JOB = 'B'`) |
 //! | [`weighted_balancer_schur`] | the same with a weight's Schur form given (`SB16AD`'s closed-loop weight, computed once by [`crate::mor::compensator`]) |
+//! | level-3 route (`level3_factors`) | the cascade realizations of Enns Table III.1, their Gramians by the dual sign iteration of Benner, Quintana-Ortí, Quintana-Ortí 2000 |
 
 use crate::error::{require_shape, require_square, require_system, GramianError, Result};
 use crate::linalg::hammarling::gramian_factors_schur;
@@ -77,7 +104,10 @@ use crate::linalg::sylvester::{
     back_transform, solve_triangular_stein_real, solve_triangular_sylvester_real, Product,
 };
 use crate::mor::balance::Balancer;
-use crate::systems::interconnect::System;
+use crate::mor::route::{
+    gramian_factors, GramianMethod, GramianRoute, GramianSolver, SIGN_MIN_ORDER, SMITH_MIN_ORDER,
+};
+use crate::systems::interconnect::{series, System};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};
 
@@ -561,6 +591,61 @@ fn dual(w: Weight<'_>) -> Weight<'_> {
     }
 }
 
+/// Enns' weighted Gramian factors by the level-3 route: the certified sign
+/// (continuous) or squared Smith (discrete) iteration of
+/// [`crate::mor::route::gramian_factors`] ([`GramianSolver::Sign`]) on the full
+/// cascade `u → W_i → G → W_o` of [`series`] (states `[x_w; x; x_v]`, block
+/// lower triangular, see the module documentation). Returns `(Rc, Ro, route)`:
+/// the rows of `x` of the cascade's factors, `P11 = Rc Rcᵀ`, `Q11 = Ro Roᵀ`
+/// (original basis of the plant), and the route of the cascade solve.
+///
+/// Errors: the route's for an uncertified iteration, a `NotStable` one
+/// reworded to name the plant or a weight (the cascade is not stable).
+fn level3_factors(
+    g: System<'_>,
+    input: Option<Weight<'_>>,
+    output: Option<Weight<'_>>,
+    discrete: bool,
+    par: Par,
+) -> Result<(Mat<f64>, Mat<f64>, GramianRoute)> {
+    let (n, nw) = (g.n(), input.map_or(0, |w| w.a.nrows()));
+    let mut cascade = (g.a.to_owned(), g.b.to_owned(), g.c.to_owned(), g.d.to_owned());
+    for (first, w) in [(true, input), (false, output)] {
+        let Some(w) = w else { continue };
+        let (ca, cb, cc, cd) = &cascade;
+        let current = System {
+            a: ca.as_ref(),
+            b: cb.as_ref(),
+            c: cc.as_ref(),
+            d: cd.as_ref(),
+        };
+        cascade = if first {
+            series(w, current)?
+        } else {
+            series(current, w)?
+        };
+    }
+    let (ca, cb, cc, _) = &cascade;
+    let f = gramian_factors(
+        ca.as_ref(),
+        cb.as_ref(),
+        cc.as_ref(),
+        discrete,
+        GramianSolver::Sign,
+        par,
+    )
+    .map_err(|e| match e {
+        GramianError::NotStable(msg) => GramianError::NotStable(format!(
+            "the plant or a weight must be stable (the weighted cascade is not): {msg}"
+        )),
+        other => other,
+    })?;
+    // A Sign solve returns level-3 factors, whose basis is Z = I (route module
+    // documentation), or an error: the rows of x are those of the factors.
+    let rows = |r: &Mat<f64>| r.as_ref().subrows(nw, n).to_owned();
+    Ok((rows(&f.rc), rows(&f.ro), f.route))
+}
+
 /// Enns' frequency-weighted Gramian of the stable plant `A` (n × n) on the
 /// plant's states (paper 002 Table III.1), as a symmetric PSD n × n matrix:
 ///
@@ -651,13 +736,23 @@ pub fn weighted_balancer(
         output.map(|w| (w, None)),
         variant,
         discrete,
+        GramianSolver::Schur,
         par,
     )
 }
 
-/// [`weighted_balancer`] with, for each weight, optionally its real Schur form
-/// (checked by [`require_schur_form`]) so that it is not computed again: the
-/// closed-loop weighting of compensator reduction has its form already.
+/// [`weighted_balancer`] with the Gramian route `solver` (see the module
+/// documentation, "Level-3 route") and, for each weight, optionally its real
+/// Schur form (checked by [`require_schur_form`]) so that it is not computed
+/// again: the closed-loop weighting of compensator reduction has its form
+/// already. [`WeightedBalancer::balancer`]'s [`Balancer::route`] says which
+/// route ran and, for [`GramianSolver::Auto`], why the level-3 one was not used.
+///
+/// Errors: those of [`weighted_balancer`]; `InvalidInput` for
+/// [`GramianSolver::Sign`] with a variant other than [`Variant::Enns`]; for a
+/// forced level-3 solve that is not certified the error of
+/// [`crate::mor::route::gramian_factors`] (`NotStable` naming the plant or a
+/// weight when the cascade is not stable).
 #[allow(clippy::too_many_arguments)]
 pub fn weighted_balancer_schur(
     a: MatRef<'_, f64>,
@@ -668,6 +763,7 @@ pub fn weighted_balancer_schur(
     output: Option<(Weight<'_>, Option<SchurForm<'_>>)>,
     variant: Variant,
     discrete: bool,
+    solver: GramianSolver,
     par: Par,
 ) -> Result<WeightedBalancer> {
     let (n, _, p) = require_system(a, b, c, d)?;
@@ -685,6 +781,46 @@ pub fn weighted_balancer_schur(
     }
     let weights: Vec<Weight<'_>> = input.iter().chain(output.iter()).map(|x| x.0).collect();
     require_finite(&[(a, "A"), (b, "B"), (c, "C"), (d, "D")], &weights)?;
+    let given_schur = input.and_then(|x| x.1).is_some() || output.and_then(|x| x.1).is_some();
+    let cascade_order = n + weights.iter().map(|w| w.a.nrows()).sum::<usize>();
+    let min_order = if discrete {
+        SMITH_MIN_ORDER
+    } else {
+        SIGN_MIN_ORDER
+    };
+    let try_fast = match solver {
+        GramianSolver::Schur => false,
+        GramianSolver::Sign if variant != Variant::Enns => {
+            return Err(GramianError::InvalidInput(format!(
+                "the level-3 Gramian route (solver Sign) computes Enns' Gramians only, \
+                 not the {variant:?} variant (its right-hand side needs the Schur path)"
+            )))
+        }
+        GramianSolver::Sign => true,
+        GramianSolver::Auto => {
+            variant == Variant::Enns && !given_schur && cascade_order >= min_order
+        }
+    };
+    let mut fallback = None;
+    if try_fast {
+        let system = System { a, b, c, d };
+        match level3_factors(system, input.map(|x| x.0), output.map(|x| x.0), discrete, par) {
+            Ok((rc, ro, route)) => {
+                let eye = Mat::<f64>::identity(n, n);
+                let balancer =
+                    Balancer::from_factors_in_basis(a, b, c, d, discrete, eye, rc, ro, par)?
+                        .with_route(route);
+                return Ok(WeightedBalancer {
+                    balancer,
+                    k: None,
+                    l: None,
+                    rhs_min_eig: [0.0, 0.0],
+                });
+            }
+            Err(e) if solver == GramianSolver::Auto => fallback = Some(e.to_string()),
+            Err(e) => return Err(e),
+        }
+    }
     let output_schur = output.and_then(|(_, s)| s).map(dual_schur);
     let (t, z) = real_schur(a, par)?;
     require_stable(t.as_ref(), discrete, "the plant")?;
@@ -729,7 +865,15 @@ pub fn weighted_balancer_schur(
     drop(t);
     let rc = joined(lc, &sc.e);
     let ro = joined(lo, &eo);
-    let balancer = Balancer::from_factors_in_basis(a, b, c, d, discrete, z, rc, ro, par)?;
+    let route = GramianRoute {
+        method: GramianMethod::Schur,
+        fallback,
+        sign: None,
+        smith: None,
+        hsv_floor: 0.0,
+    };
+    let balancer =
+        Balancer::from_factors_in_basis(a, b, c, d, discrete, z, rc, ro, par)?.with_route(route);
     let (k, kd, ratio_c, ratio_o) = (sc.k, so.k, sc.ratio, so.ratio);
     Ok(WeightedBalancer {
         balancer,
