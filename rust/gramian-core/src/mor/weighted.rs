@@ -47,11 +47,14 @@
 //! form `J Tᵀ J` (upper quasi-triangular, `J` the reversal), as in
 //! [`crate::linalg::hammarling`]. The Gramians enter the balancing SVD as
 //! factors, never as matrices (that keeps the small weighted singular values
-//! accurate): Enns' block is split as `P11 = S + K P22 Kᵀ` (`K = P12 P22⁺`, the
-//! Schur complement `S` solves a Lyapunov equation with a PSD right-hand side),
-//! the modified variants' `X₊`, `|X|` are factored from the low-rank form
-//! `X = G Φ Gᵀ` (`G` with `m + n_w` columns); both factors come from
-//! [`gramian_factors_schur`] (Hammarling) on the one Schur form, and the
+//! accurate): Enns' block is the leading n rows of the Hammarling factor of the
+//! whole cascade Gramian in the Schur basis `diag(Z, Z_w)`, where the cascade
+//! matrix `[T  Zᵀ B C_w Z_w; 0  T_w]` is quasi-triangular (one triangular
+//! recursion of order `n + n_w`: no pseudo-inverse of `P22`, which loses digits
+//! when the weight's Gramian is ill-conditioned); the modified variants' `X₊`,
+//! `|X|` are factored from the low-rank form `X = G Φ Gᵀ` (`G` with `m + n_w`
+//! columns) and their Lyapunov factors come from [`gramian_factors_schur`]
+//! (Hammarling) on the one Schur form; the
 //! square-root projection is that of [`Balancer::from_factors_in_basis`].
 //! [`weighted_gramian`] returns one side's Enns block `P11` (`Q11`) as a matrix
 //! (for Enns' plant reduction, [`crate::mor::plant`]).
@@ -329,84 +332,67 @@ fn plant_rhs(
     (g, phi)
 }
 
-/// The Enns factorization `P11 = S + (K L22)(K L22)ᵀ` of the leading block, with
-/// `P22 = L22 L22ᵀ`, `K = P12 P22⁺` and the Schur complement `S ≥ 0` solving a
-/// Lyapunov (Stein) equation with the PSD right-hand side `F Fᵀ`: the similarity
-/// `[I −K; 0 I]` decouples the cascade Gramian into `diag(S, P22)`, so
-/// `F = B D_w − K B_w` (continuous) and
-/// `F = [B D_w − K B_w, (A K + B C_w − K A_w) L22]` (discrete). Returns `(F, K L22)`.
-/// The factored form keeps the small weighted singular values accurate (the
-/// factors, not `P11`, enter the SVD).
-fn enns_factors(
+/// Enns' factor of the leading block: `P̂11 = E Eᵀ` (Schur basis of the plant),
+/// `E` the first n rows of the Hammarling factor of the whole cascade Gramian in
+/// the Schur basis `diag(I, Z_w)`, where the cascade matrix is upper
+/// quasi-triangular,
+///
+/// ```text
+/// T̄ = [T  B̂ C_w Z_w; 0  T_w],   B̄ = [B̂ D_w; Z_wᵀ B_w]    (B̂ = Zᵀ B),
+/// ```
+///
+/// so one triangular Hammarling recursion of order `n + n_w` gives `E`
+/// (n × (n + n_w)) with no Sylvester solve, no pseudo-inverse of `P22` and no
+/// eigendecomposition: it stays accurate when the weight's Gramian is
+/// ill-conditioned (a large weight such as the compensator's closed loop).
+fn enns_factor(
     t: MatRef<'_, f64>,
     bh: MatRef<'_, f64>,
     w: Weight<'_>,
-    p22: MatRef<'_, f64>,
-    p12: MatRef<'_, f64>,
+    schur: Option<SchurForm<'_>>,
     discrete: bool,
     par: Par,
-) -> Result<(Mat<f64>, Mat<f64>)> {
-    let (n, nw) = (bh.nrows(), p22.nrows());
-    // P22 = V Λ Vᵀ; L22 = V √Λ, K L22 = P12 V Λ^{-1/2}, K V = P12 V Λ⁻¹
-    // (eigenvalues below nw ε λ_max dropped: the pseudo-inverse).
-    let (v, lam) = if nw == 0 {
-        (Mat::zeros(0, 0), Vec::new())
-    } else {
-        let evd = p22.self_adjoint_eigen(faer::Side::Lower).map_err(|_| {
-            GramianError::NoConvergence("eigendecomposition of the weight's Gramian".into())
-        })?;
-        let s = evd.S();
-        let top = (0..nw).map(|i| s[i].abs()).fold(0.0, f64::max);
-        let keep: Vec<usize> = (0..nw)
-            .filter(|&i| s[i] > (nw as f64) * f64::EPSILON * top)
-            .collect();
-        let u = evd.U();
-        (
-            Mat::from_fn(nw, keep.len(), |i, j| u[(i, keep[j])]),
-            keep.iter().map(|&i| s[i]).collect::<Vec<f64>>(),
-        )
+) -> Result<Mat<f64>> {
+    let (tw, zw) = match schur {
+        Some((tw, zw)) => (tw.to_owned(), zw.to_owned()),
+        None => real_schur(w.a, par)?,
     };
-    let kr = lam.len();
-    let p12v = mul(p12, v.as_ref(), 1.0, par);
-    let kl22 = Mat::from_fn(n, kr, |i, j| p12v[(i, j)] / lam[j].sqrt());
-    let kv = Mat::from_fn(n, kr, |i, j| p12v[(i, j)] / lam[j]);
-    let vtbw = mul(v.transpose(), w.b, 1.0, par);
-    let mut b1 = mul(bh, w.d, 1.0, par);
+    require_stable(tw.as_ref(), discrete, "the weight")?;
+    let (n, nw) = (t.nrows(), tw.nrows());
+    let big = n + nw;
+    let cz = mul(w.c, zw.as_ref(), 1.0, par);
+    let t12 = mul(bh, cz.as_ref(), 1.0, par);
+    let mut tt = Mat::<f64>::zeros(big, big);
+    tt.as_mut().submatrix_mut(0, 0, n, n).copy_from(t);
+    tt.as_mut().submatrix_mut(0, n, n, nw).copy_from(&t12);
+    tt.as_mut().submatrix_mut(n, n, nw, nw).copy_from(&tw);
+    let mut bb = Mat::<f64>::zeros(big, w.b.ncols());
     matmul(
-        b1.as_mut(),
-        Accum::Add,
-        kv.as_ref(),
-        vtbw.as_ref(),
-        -1.0,
+        bb.as_mut().subrows_mut(0, n),
+        Accum::Replace,
+        bh,
+        w.d,
+        1.0,
         par,
     );
-    if !discrete {
-        return Ok((b1, kl22));
-    }
-    // (A K + B C_w − K A_w) L22 = T (K L22) + B (C_w L22) − (K V)(Vᵀ A_w L22).
-    let l22 = Mat::from_fn(nw, kr, |i, j| v[(i, j)] * lam[j].sqrt());
-    let mut coupled = mul(t, kl22.as_ref(), 1.0, par);
-    let cwl = mul(w.c, l22.as_ref(), 1.0, par);
-    matmul(coupled.as_mut(), Accum::Add, bh, cwl.as_ref(), 1.0, par);
-    let awl = mul(w.a, l22.as_ref(), 1.0, par);
-    let vtawl = mul(v.transpose(), awl.as_ref(), 1.0, par);
     matmul(
-        coupled.as_mut(),
-        Accum::Add,
-        kv.as_ref(),
-        vtawl.as_ref(),
-        -1.0,
+        bb.as_mut().subrows_mut(n, nw),
+        Accum::Replace,
+        zw.transpose(),
+        w.b,
+        1.0,
         par,
     );
-    let m = b1.ncols();
-    let f = Mat::from_fn(n, m + kr, |i, j| {
-        if j < m {
-            b1[(i, j)]
-        } else {
-            coupled[(i, j - m)]
-        }
-    });
-    Ok((f, kl22))
+    let none = Mat::<f64>::zeros(0, big);
+    let (rc, _) = gramian_factors_schur(
+        tt.as_ref(),
+        Mat::<f64>::identity(big, big).as_ref(),
+        bb.as_ref(),
+        none.as_ref(),
+        discrete,
+        par,
+    )?;
+    Ok(rc.as_ref().subrows(0, n).to_owned())
 }
 
 /// `X = G Φ Gᵀ` modified by the variant: `(F, K, λ_min/|λ|_max)` with the new
@@ -498,16 +484,15 @@ fn side_factors(
             ratio: 0.0,
         });
     };
-    let (p22, p12) = coupling(t, bh, w, schur, discrete, par)?;
     if variant == Variant::Enns {
-        let (f, e) = enns_factors(t, bh, w, p22.as_ref(), p12.as_ref(), discrete, par)?;
         return Ok(Side {
-            f,
-            e,
+            f: Mat::zeros(n, 0),
+            e: enns_factor(t, bh, w, schur, discrete, par)?,
             k: None,
             ratio: 0.0,
         });
     }
+    let (p22, p12) = coupling(t, bh, w, schur, discrete, par)?;
     let (g, phi) = plant_rhs(t, bh, w, p22.as_ref(), p12, discrete, par);
     let (f, k, ratio) = modified_rhs(g.as_ref(), phi.as_ref(), bh, variant, par)?;
     Ok(Side {
@@ -519,8 +504,12 @@ fn side_factors(
 }
 
 /// The factor `[L E]` (n × (k + k_e)) of `L Lᵀ + E Eᵀ`, for the balancer as it is
-/// (no QR to square it up: the balancing SVD takes rectangular factors).
-fn joined(l: Mat<f64>, e: &Mat<f64>) -> Mat<f64> {
+/// (no QR to square it up: the balancing SVD takes rectangular factors); just `E`
+/// when `L` is the (zero) factor of an empty right-hand side.
+fn joined(l: Mat<f64>, e: &Mat<f64>, l_is_zero: bool) -> Mat<f64> {
+    if l_is_zero {
+        return e.clone();
+    }
     if e.ncols() == 0 {
         return l;
     }
@@ -863,8 +852,8 @@ pub fn weighted_balancer_schur(
         par,
     )?;
     drop(t);
-    let rc = joined(lc, &sc.e);
-    let ro = joined(lo, &eo);
+    let rc = joined(lc, &sc.e, sc.f.ncols() == 0);
+    let ro = joined(lo, &eo, so.f.ncols() == 0);
     let route = GramianRoute {
         method: GramianMethod::Schur,
         fallback,
