@@ -598,7 +598,12 @@ fn level3_factors(
     par: Par,
 ) -> Result<(Mat<f64>, Mat<f64>, GramianRoute)> {
     let (n, nw) = (g.n(), input.map_or(0, |w| w.a.nrows()));
-    let mut cascade = (g.a.to_owned(), g.b.to_owned(), g.c.to_owned(), g.d.to_owned());
+    let mut cascade = (
+        g.a.to_owned(),
+        g.b.to_owned(),
+        g.c.to_owned(),
+        g.d.to_owned(),
+    );
     for (first, w) in [(true, input), (false, output)] {
         let Some(w) = w else { continue };
         let (ca, cb, cc, cd) = &cascade;
@@ -793,7 +798,13 @@ pub fn weighted_balancer_schur(
     let mut fallback = None;
     if try_fast {
         let system = System { a, b, c, d };
-        match level3_factors(system, input.map(|x| x.0), output.map(|x| x.0), discrete, par) {
+        match level3_factors(
+            system,
+            input.map(|x| x.0),
+            output.map(|x| x.0),
+            discrete,
+            par,
+        ) {
             Ok((rc, ro, route)) => {
                 let eye = Mat::<f64>::identity(n, n);
                 let balancer =
