@@ -48,10 +48,11 @@ def grid(discrete, k=200):
 
 
 def assert_hsv_agree(route, schur, floor):
-    """Relative 1e-8 above 1e-10·σ₁; below, within the compression floor."""
+    """Relative 1e-8 above 1e-10·σ₁ (plus 1e-15·σ₁: the rounding of either route's
+    SVD is a few ε·σ₁ absolute); below, within the compression floor."""
     keep = schur > 1e-10 * schur[0]
     assert keep.sum() >= 10
-    np.testing.assert_allclose(route[keep], schur[keep], rtol=1e-8)
+    np.testing.assert_allclose(route[keep], schur[keep], rtol=1e-8, atol=1e-15 * schur[0])
     assert np.all(np.abs(route[~keep] - schur[~keep]) <= floor + 1e-12 * schur[0])
 
 
