@@ -8,7 +8,9 @@ weights), so the loop ``u = −K y`` is stable; the controller is reduced to ord
 20 with the closed-loop weighting ``W = G (I + K G)⁻¹`` on the input side
 (``uncertainty='input'``, SB16AD ``WEIGHT = 'I'`` with ``K_s = −K`` because SLICOT
 closes the loop as ``u = +K_s y``), Enns' Gramians (``JOBC = JOBO = 'S'``),
-square-root BT, no equilibration. Our timing is the whole public call, which
+square-root BT, no equilibration, the default Gramian route (``solver='auto'``,
+which is the Schur path here: the closed loop's Schur form is computed anyway;
+``--solver sign`` times the sign iteration on the 600-state cascade instead). Our timing is the whole public call, which
 also computes ``info['E_inf']`` (an L∞ norm SB16AD does not compute) and the
 closed-loop poles; the reduction alone (weighting + ``frequency_weighted_bt``)
 is timed in a separate column, and so is the real Schur form of the 400-state
@@ -60,15 +62,17 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=200)
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--solver", default="auto", choices=("auto", "schur", "sign"))
     args = parser.parse_args(argv)
     n, nr = args.n, 20
     g, k = problem(n)
 
     def ours():
-        return compensator_reduction(g, k, nr, uncertainty="input")
+        return compensator_reduction(g, k, nr, uncertainty="input", solver=args.solver)
 
     def reduction_only():  # the weighting and the weighted BT, no E_inf, no loop poles
-        return frequency_weighted_bt(k, nr, input_weight=closed_loop_weighting(g, k))
+        return frequency_weighted_bt(k, nr, input_weight=closed_loop_weighting(g, k),
+                                     solver=args.solver)
 
     a_w = closed_loop_weighting(g, k).A
     best = {"ours": np.inf, "ref": np.inf, "red": np.inf, "schur": np.inf}
@@ -82,6 +86,7 @@ def main(argv=None):
     red, ref = outs["ours"], outs["ref"]
     keep = ref > 1e-8 * ref[0]
     diff = float(np.max(np.abs(red.hsv[keep] - ref[keep]) / ref[keep]))
+    print(f"route: {red.info['gramian_method']}")
     print(f"{'n':>6}{'gramian s':>11}{'SB16AD s':>10}{'ratio':>8}{'red. only s':>13}"
           f"{'ratio':>8}{'hsv rel diff':>14}{'E_inf':>10}{'×Schur':>8}")
     print(f"{n:>6}{best['ours']:>11.3f}{best['ref']:>10.3f}{best['ref'] / best['ours']:>8.2f}"

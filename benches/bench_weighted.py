@@ -6,7 +6,10 @@ Problem: a random stable plant (``stable_matrix`` of the harness: non-normal,
 eigenvalues with real part ≤ −0.5) with n states, 3 inputs and 3 outputs, and
 random stable 4th-order weights on both sides (3×3 transfer matrices), reduced to
 order 20 by the square-root method (AB09ID ``JOB = 'B'``, no equilibration) with
-Enns' Gramians (``JOBC = JOBO = 'S'``) and with the enhanced ones (``'E'``).
+Enns' Gramians (``JOBC = JOBO = 'S'``) by the default route (``solver='auto'``:
+the certified sign iteration on the 408-state cascade ``W_o·G·W_i``) and by the
+Schur path (``solver='schur'``), and with the enhanced ones (``'E'``, always the
+Schur path); the ``route`` column is ``info['gramian_method']``.
 Timings are best-of-N wall times, gramian and AB09ID timed interleaved (one run
 of each per round, so that a change of machine load affects both); ratio =
 AB09ID time / gramian time (> 1: gramian is faster). Accuracy: the largest
@@ -60,11 +63,12 @@ def main(argv=None):
     n, nr = args.n, 20
     g, wo, wi = problem(n)
 
-    print(f"{'method':<10}{'n':>6}  {'gramian s':>10}{'AB09ID s':>10}{'ratio':>8}"
+    print(f"{'method':<10}{'route':>7}{'n':>6}  {'gramian s':>10}{'AB09ID s':>10}{'ratio':>8}"
           f"{'hsv rel diff':>14}{'×Schur':>8}")
-    for method, job in (("enns", "S"), ("enhanced", "E")):
+    for method, job, solver in (("enns", "S", "auto"), ("enns", "S", "schur"),
+                                ("enhanced", "E", "auto")):
         ours = lambda: frequency_weighted_bt(g, nr, input_weight=wi, output_weight=wo,  # noqa: E731
-                                             method=method, equilibrate=False)
+                                             method=method, equilibrate=False, solver=solver)
         best = {"ours": np.inf, "ref": np.inf, "schur": np.inf}
         outs = {}
         for _ in range(args.repeat):
@@ -76,7 +80,8 @@ def main(argv=None):
         ref = outs["ref"]
         keep = ref > 1e-10 * ref[0]
         diff = float(np.max(np.abs(outs["ours"].hsv[keep] - ref[keep]) / ref[keep]))
-        print(f"{method:<10}{n:>6}  {best['ours']:>10.3f}{best['ref']:>10.3f}"
+        route = outs["ours"].info["gramian_method"]
+        print(f"{method:<10}{route:>7}{n:>6}  {best['ours']:>10.3f}{best['ref']:>10.3f}"
               f"{best['ref'] / best['ours']:>8.2f}{diff:>14.1e}"
               f"{best['ours'] / best['schur']:>8.2f}", flush=True)
 

@@ -91,6 +91,9 @@ def test_auto_takes_the_sign_route_for_large_cascades():
     assert auto.info["sign_iterations"] <= 16
     small = frequency_weighted_bt(plant(30, 2, 2, rng), 4, input_weight=wi, output_weight=wo)
     assert small.info["gramian_method"] == "schur" and small.info["gramian_fallback"] is None
+    # A large weight makes the Schur path cheaper (0.65·310³ > 250³ + 60³).
+    big = frequency_weighted_bt(g, 10, input_weight=weight(60, 2, 2, rng))
+    assert big.info["gramian_method"] == "schur" and big.info["gramian_fallback"] is None
     # The modified variants stay on the Schur path whatever the size.
     enhanced = frequency_weighted_bt(g, 10, input_weight=wi, output_weight=wo,
                                      method="enhanced")

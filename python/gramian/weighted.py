@@ -160,7 +160,10 @@ def frequency_weighted_bt(sys, order=None, *, input_weight=None, output_weight=N
         a second Lyapunov solve, so they always take the Schur path
         (``'sign'`` with them is a ``ValueError``). ``'auto'`` (default): the
         level-3 route for ``method='enns'`` when the cascade has at least
-        ``SIGN_MIN_ORDER`` (discrete: ``SMITH_MIN_ORDER``) states, falling back
+        ``SIGN_MIN_ORDER`` (discrete: ``SMITH_MIN_ORDER``) states and its cost
+        estimate ``0.65·N³`` (``N`` the cascade order) stays below the Schur
+        path's ``n³ + n_w³ + n_v³`` (large weights make the Schur path cheaper),
+        falling back
         to the Schur path whenever it is not certified; the Schur path
         otherwise. ``info['gramian_method']`` (``'sign'``, ``'smith'`` or
         ``'schur'``) and ``info['gramian_fallback']`` (None or why the level-3

@@ -78,7 +78,8 @@
 //! as they are (low rank, basis `Z = I`). The certification and its thresholds
 //! are the route's ([`crate::mor::route`]); [`GramianSolver::Auto`] tries this
 //! route when the cascade has at least [`SIGN_MIN_ORDER`] (discrete:
-//! [`SMITH_MIN_ORDER`]) states and no weight's Schur form is given (with a given
+//! [`SMITH_MIN_ORDER`]) states, the weights are small enough for it to be the
+//! cheaper route ([`SIGN_COST_RATIO`]) and no weight's Schur form is given (with a given
 //! form, as for the compensator's closed loop, the Schur path's main cost is
 //! paid already), and falls back to the Schur path on any failure, keeping the
 //! reason in [`GramianRoute::fallback`]. The enhanced and WSL variants modify
@@ -113,6 +114,16 @@ use crate::mor::route::{
 use crate::systems::interconnect::{series, System};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};
+
+/// [`GramianSolver::Auto`] tries the level-3 route only when
+/// `SIGN_COST_RATIO · N³ ≤ n³ + n_w³ + n_v³` (`N = n + n_w + n_v` the cascade
+/// order): the route's measured cost on the cascade, about 0.65 of one Schur
+/// form of its order ([`crate::mor::route`], n = 400), must stay below the
+/// Schur forms of the plant and the weights that the Schur path computes. A
+/// large weight fails it: the compensator's n = 200 controller with its
+/// 400-state closed loop took 0.49–1.0 s by the sign route against 0.26–0.36 s
+/// by the Schur path (2-core AMD EPYC, AVX2, one thread, under load).
+pub const SIGN_COST_RATIO: f64 = 0.65;
 
 /// A frequency weight `(A, B, C, D)` (stable, proper): a [`System`] whose
 /// fields may be filled directly (the checks are [`weighted_balancer`]'s and
@@ -792,7 +803,12 @@ pub fn weighted_balancer_schur(
         }
         GramianSolver::Sign => true,
         GramianSolver::Auto => {
-            variant == Variant::Enns && !given_schur && cascade_order >= min_order
+            let cube = |k: usize| (k as f64).powi(3);
+            let schur_cubes = cube(n) + weights.iter().map(|w| cube(w.a.nrows())).sum::<f64>();
+            variant == Variant::Enns
+                && !given_schur
+                && cascade_order >= min_order
+                && SIGN_COST_RATIO * cube(cascade_order) <= schur_cubes
         }
     };
     let mut fallback = None;
