@@ -47,14 +47,44 @@
 //! form `J Tᵀ J` (upper quasi-triangular, `J` the reversal), as in
 //! [`crate::linalg::hammarling`]. The Gramians enter the balancing SVD as
 //! factors, never as matrices (that keeps the small weighted singular values
-//! accurate): Enns' block is split as `P11 = S + K P22 Kᵀ` (`K = P12 P22⁺`, the
-//! Schur complement `S` solves a Lyapunov equation with a PSD right-hand side),
-//! the modified variants' `X₊`, `|X|` are factored from the low-rank form
-//! `X = G Φ Gᵀ` (`G` with `m + n_w` columns); both factors come from
-//! [`gramian_factors_schur`] (Hammarling) on the one Schur form, and the
+//! accurate): Enns' block is the leading n rows of the Hammarling factor of the
+//! whole cascade Gramian in the Schur basis `diag(Z, Z_w)`, where the cascade
+//! matrix `[T  Zᵀ B C_w Z_w; 0  T_w]` is quasi-triangular (one triangular
+//! recursion of order `n + n_w`: no pseudo-inverse of `P22`, which loses digits
+//! when the weight's Gramian is ill-conditioned); the modified variants' `X₊`,
+//! `|X|` are factored from the low-rank form `X = G Φ Gᵀ` (`G` with `m + n_w`
+//! columns) and their Lyapunov factors come from [`gramian_factors_schur`]
+//! (Hammarling) on the one Schur form; the
 //! square-root projection is that of [`Balancer::from_factors_in_basis`].
 //! [`weighted_gramian`] returns one side's Enns block `P11` (`Q11`) as a matrix
 //! (for Enns' plant reduction, [`crate::mor::plant`]).
+//!
+//! **Level-3 route** ([`weighted_balancer_schur`] with [`GramianSolver`], Enns'
+//! variant only). The full cascade `u → W_i → G → W_o` ([`series`], states
+//! `[x_w; x; x_v]`) has the block lower triangular
+//!
+//! ```text
+//! Â = [A_w 0 0; B C_w  A  0; B_v D C_w  B_v C  A_v],  B̂ = [B_w; B D_w; B_v D D_w],
+//! Ĉ = [D_v D C_w  D_v C  C_v]
+//! ```
+//!
+//! so its controllability Gramian's leading `(x_w, x)` block is the Gramian `P̄`
+//! of `G W_i` (those states do not see `x_v`) and its observability Gramian's
+//! trailing `(x, x_v)` block is that of `W_o G` (`Âᵀ` is upper triangular). ONE
+//! certified dual sign iteration (squared Smith in discrete time) on `Â`,
+//! [`crate::mor::route::gramian_factors`] with [`GramianSolver::Sign`], gives
+//! factors `P̂ = R Rᵀ`, `Q̂ = L Lᵀ`; the `x` rows of `R` and `L` factor `P11` and
+//! `Q11` exactly (up to the certified residual), and enter the balancing SVD
+//! as they are (low rank, basis `Z = I`). The certification and its thresholds
+//! are the route's ([`crate::mor::route`]); [`GramianSolver::Auto`] tries this
+//! route when the cascade has at least [`SIGN_MIN_ORDER`] (discrete:
+//! [`SMITH_MIN_ORDER`]) states, the weights are small enough for it to be the
+//! cheaper route ([`SIGN_COST_RATIO`]) and no weight's Schur form is given (with a given
+//! form, as for the compensator's closed loop, the Schur path's main cost is
+//! paid already), and falls back to the Schur path on any failure, keeping the
+//! reason in [`GramianRoute::fallback`]. The enhanced and WSL variants modify
+//! the right-hand side `X` built from `P12`, `P22` before a second Lyapunov
+//! solve: they stay on the Schur path (a forced `Sign` is refused for them).
 //!
 //! | here | paper / SLICOT |
 //! | --- | --- |
@@ -64,6 +94,7 @@
 //! | [`Variant::Wsl`] | Wang, Sreeram & Liu, IEEE TAC 44 (1999) |
 //! | [`weighted_balancer`] + [`Balancer::truncate`] | `AB09ID` (`JOB = 'B'`) |
 //! | [`weighted_balancer_schur`] | the same with a weight's Schur form given (`SB16AD`'s closed-loop weight, computed once by [`crate::mor::compensator`]) |
+//! | level-3 route (`level3_factors`) | the cascade realizations of Enns Table III.1, their Gramians by the dual sign iteration of Benner, Quintana-Ortí, Quintana-Ortí 2000 |
 
 use crate::error::{require_shape, require_square, require_system, GramianError, Result};
 use crate::linalg::hammarling::gramian_factors_schur;
@@ -77,9 +108,22 @@ use crate::linalg::sylvester::{
     back_transform, solve_triangular_stein_real, solve_triangular_sylvester_real, Product,
 };
 use crate::mor::balance::Balancer;
-use crate::systems::interconnect::System;
+use crate::mor::route::{
+    gramian_factors, GramianMethod, GramianRoute, GramianSolver, SIGN_MIN_ORDER, SMITH_MIN_ORDER,
+};
+use crate::systems::interconnect::{series, System};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};
+
+/// [`GramianSolver::Auto`] tries the level-3 route only when
+/// `SIGN_COST_RATIO · N³ ≤ n³ + n_w³ + n_v³` (`N = n + n_w + n_v` the cascade
+/// order): the route's measured cost on the cascade, about 0.65 of one Schur
+/// form of its order ([`crate::mor::route`], n = 400), must stay below the
+/// Schur forms of the plant and the weights that the Schur path computes. A
+/// large weight fails it: the compensator's n = 200 controller with its
+/// 400-state closed loop took 0.49–1.0 s by the sign route against 0.26–0.36 s
+/// by the Schur path (2-core AMD EPYC, AVX2, one thread, under load).
+pub const SIGN_COST_RATIO: f64 = 0.65;
 
 /// A frequency weight `(A, B, C, D)` (stable, proper): a [`System`] whose
 /// fields may be filled directly (the checks are [`weighted_balancer`]'s and
@@ -299,84 +343,67 @@ fn plant_rhs(
     (g, phi)
 }
 
-/// The Enns factorization `P11 = S + (K L22)(K L22)ᵀ` of the leading block, with
-/// `P22 = L22 L22ᵀ`, `K = P12 P22⁺` and the Schur complement `S ≥ 0` solving a
-/// Lyapunov (Stein) equation with the PSD right-hand side `F Fᵀ`: the similarity
-/// `[I −K; 0 I]` decouples the cascade Gramian into `diag(S, P22)`, so
-/// `F = B D_w − K B_w` (continuous) and
-/// `F = [B D_w − K B_w, (A K + B C_w − K A_w) L22]` (discrete). Returns `(F, K L22)`.
-/// The factored form keeps the small weighted singular values accurate (the
-/// factors, not `P11`, enter the SVD).
-fn enns_factors(
+/// Enns' factor of the leading block: `P̂11 = E Eᵀ` (Schur basis of the plant),
+/// `E` the first n rows of the Hammarling factor of the whole cascade Gramian in
+/// the Schur basis `diag(I, Z_w)`, where the cascade matrix is upper
+/// quasi-triangular,
+///
+/// ```text
+/// T̄ = [T  B̂ C_w Z_w; 0  T_w],   B̄ = [B̂ D_w; Z_wᵀ B_w]    (B̂ = Zᵀ B),
+/// ```
+///
+/// so one triangular Hammarling recursion of order `n + n_w` gives `E`
+/// (n × (n + n_w)) with no Sylvester solve, no pseudo-inverse of `P22` and no
+/// eigendecomposition: it stays accurate when the weight's Gramian is
+/// ill-conditioned (a large weight such as the compensator's closed loop).
+fn enns_factor(
     t: MatRef<'_, f64>,
     bh: MatRef<'_, f64>,
     w: Weight<'_>,
-    p22: MatRef<'_, f64>,
-    p12: MatRef<'_, f64>,
+    schur: Option<SchurForm<'_>>,
     discrete: bool,
     par: Par,
-) -> Result<(Mat<f64>, Mat<f64>)> {
-    let (n, nw) = (bh.nrows(), p22.nrows());
-    // P22 = V Λ Vᵀ; L22 = V √Λ, K L22 = P12 V Λ^{-1/2}, K V = P12 V Λ⁻¹
-    // (eigenvalues below nw ε λ_max dropped: the pseudo-inverse).
-    let (v, lam) = if nw == 0 {
-        (Mat::zeros(0, 0), Vec::new())
-    } else {
-        let evd = p22.self_adjoint_eigen(faer::Side::Lower).map_err(|_| {
-            GramianError::NoConvergence("eigendecomposition of the weight's Gramian".into())
-        })?;
-        let s = evd.S();
-        let top = (0..nw).map(|i| s[i].abs()).fold(0.0, f64::max);
-        let keep: Vec<usize> = (0..nw)
-            .filter(|&i| s[i] > (nw as f64) * f64::EPSILON * top)
-            .collect();
-        let u = evd.U();
-        (
-            Mat::from_fn(nw, keep.len(), |i, j| u[(i, keep[j])]),
-            keep.iter().map(|&i| s[i]).collect::<Vec<f64>>(),
-        )
+) -> Result<Mat<f64>> {
+    let (tw, zw) = match schur {
+        Some((tw, zw)) => (tw.to_owned(), zw.to_owned()),
+        None => real_schur(w.a, par)?,
     };
-    let kr = lam.len();
-    let p12v = mul(p12, v.as_ref(), 1.0, par);
-    let kl22 = Mat::from_fn(n, kr, |i, j| p12v[(i, j)] / lam[j].sqrt());
-    let kv = Mat::from_fn(n, kr, |i, j| p12v[(i, j)] / lam[j]);
-    let vtbw = mul(v.transpose(), w.b, 1.0, par);
-    let mut b1 = mul(bh, w.d, 1.0, par);
+    require_stable(tw.as_ref(), discrete, "the weight")?;
+    let (n, nw) = (t.nrows(), tw.nrows());
+    let big = n + nw;
+    let cz = mul(w.c, zw.as_ref(), 1.0, par);
+    let t12 = mul(bh, cz.as_ref(), 1.0, par);
+    let mut tt = Mat::<f64>::zeros(big, big);
+    tt.as_mut().submatrix_mut(0, 0, n, n).copy_from(t);
+    tt.as_mut().submatrix_mut(0, n, n, nw).copy_from(&t12);
+    tt.as_mut().submatrix_mut(n, n, nw, nw).copy_from(&tw);
+    let mut bb = Mat::<f64>::zeros(big, w.b.ncols());
     matmul(
-        b1.as_mut(),
-        Accum::Add,
-        kv.as_ref(),
-        vtbw.as_ref(),
-        -1.0,
+        bb.as_mut().subrows_mut(0, n),
+        Accum::Replace,
+        bh,
+        w.d,
+        1.0,
         par,
     );
-    if !discrete {
-        return Ok((b1, kl22));
-    }
-    // (A K + B C_w − K A_w) L22 = T (K L22) + B (C_w L22) − (K V)(Vᵀ A_w L22).
-    let l22 = Mat::from_fn(nw, kr, |i, j| v[(i, j)] * lam[j].sqrt());
-    let mut coupled = mul(t, kl22.as_ref(), 1.0, par);
-    let cwl = mul(w.c, l22.as_ref(), 1.0, par);
-    matmul(coupled.as_mut(), Accum::Add, bh, cwl.as_ref(), 1.0, par);
-    let awl = mul(w.a, l22.as_ref(), 1.0, par);
-    let vtawl = mul(v.transpose(), awl.as_ref(), 1.0, par);
     matmul(
-        coupled.as_mut(),
-        Accum::Add,
-        kv.as_ref(),
-        vtawl.as_ref(),
-        -1.0,
+        bb.as_mut().subrows_mut(n, nw),
+        Accum::Replace,
+        zw.transpose(),
+        w.b,
+        1.0,
         par,
     );
-    let m = b1.ncols();
-    let f = Mat::from_fn(n, m + kr, |i, j| {
-        if j < m {
-            b1[(i, j)]
-        } else {
-            coupled[(i, j - m)]
-        }
-    });
-    Ok((f, kl22))
+    let none = Mat::<f64>::zeros(0, big);
+    let (rc, _) = gramian_factors_schur(
+        tt.as_ref(),
+        Mat::<f64>::identity(big, big).as_ref(),
+        bb.as_ref(),
+        none.as_ref(),
+        discrete,
+        par,
+    )?;
+    Ok(rc.as_ref().subrows(0, n).to_owned())
 }
 
 /// `X = G Φ Gᵀ` modified by the variant: `(F, K, λ_min/|λ|_max)` with the new
@@ -468,16 +495,15 @@ fn side_factors(
             ratio: 0.0,
         });
     };
-    let (p22, p12) = coupling(t, bh, w, schur, discrete, par)?;
     if variant == Variant::Enns {
-        let (f, e) = enns_factors(t, bh, w, p22.as_ref(), p12.as_ref(), discrete, par)?;
         return Ok(Side {
-            f,
-            e,
+            f: Mat::zeros(n, 0),
+            e: enns_factor(t, bh, w, schur, discrete, par)?,
             k: None,
             ratio: 0.0,
         });
     }
+    let (p22, p12) = coupling(t, bh, w, schur, discrete, par)?;
     let (g, phi) = plant_rhs(t, bh, w, p22.as_ref(), p12, discrete, par);
     let (f, k, ratio) = modified_rhs(g.as_ref(), phi.as_ref(), bh, variant, par)?;
     Ok(Side {
@@ -489,8 +515,12 @@ fn side_factors(
 }
 
 /// The factor `[L E]` (n × (k + k_e)) of `L Lᵀ + E Eᵀ`, for the balancer as it is
-/// (no QR to square it up: the balancing SVD takes rectangular factors).
-fn joined(l: Mat<f64>, e: &Mat<f64>) -> Mat<f64> {
+/// (no QR to square it up: the balancing SVD takes rectangular factors); just `E`
+/// when `L` is the (zero) factor of an empty right-hand side.
+fn joined(l: Mat<f64>, e: &Mat<f64>, l_is_zero: bool) -> Mat<f64> {
+    if l_is_zero {
+        return e.clone();
+    }
     if e.ncols() == 0 {
         return l;
     }
@@ -559,6 +589,66 @@ fn dual(w: Weight<'_>) -> Weight<'_> {
         c: w.b.transpose(),
         d: w.d.transpose(),
     }
+}
+
+/// Enns' weighted Gramian factors by the level-3 route: the certified sign
+/// (continuous) or squared Smith (discrete) iteration of
+/// [`crate::mor::route::gramian_factors`] ([`GramianSolver::Sign`]) on the full
+/// cascade `u → W_i → G → W_o` of [`series`] (states `[x_w; x; x_v]`, block
+/// lower triangular, see the module documentation). Returns `(Rc, Ro, route)`:
+/// the rows of `x` of the cascade's factors, `P11 = Rc Rcᵀ`, `Q11 = Ro Roᵀ`
+/// (original basis of the plant), and the route of the cascade solve.
+///
+/// Errors: the route's for an uncertified iteration, a `NotStable` one
+/// reworded to name the plant or a weight (the cascade is not stable).
+fn level3_factors(
+    g: System<'_>,
+    input: Option<Weight<'_>>,
+    output: Option<Weight<'_>>,
+    discrete: bool,
+    par: Par,
+) -> Result<(Mat<f64>, Mat<f64>, GramianRoute)> {
+    let (n, nw) = (g.n(), input.map_or(0, |w| w.a.nrows()));
+    let mut cascade = (
+        g.a.to_owned(),
+        g.b.to_owned(),
+        g.c.to_owned(),
+        g.d.to_owned(),
+    );
+    for (first, w) in [(true, input), (false, output)] {
+        let Some(w) = w else { continue };
+        let (ca, cb, cc, cd) = &cascade;
+        let current = System {
+            a: ca.as_ref(),
+            b: cb.as_ref(),
+            c: cc.as_ref(),
+            d: cd.as_ref(),
+        };
+        cascade = if first {
+            series(w, current)?
+        } else {
+            series(current, w)?
+        };
+    }
+    let (ca, cb, cc, _) = &cascade;
+    let f = gramian_factors(
+        ca.as_ref(),
+        cb.as_ref(),
+        cc.as_ref(),
+        discrete,
+        GramianSolver::Sign,
+        par,
+    )
+    .map_err(|e| match e {
+        GramianError::NotStable(msg) => GramianError::NotStable(format!(
+            "the plant or a weight must be stable (the weighted cascade is not): {msg}"
+        )),
+        other => other,
+    })?;
+    // A Sign solve returns level-3 factors, whose basis is Z = I (route module
+    // documentation), or an error: the rows of x are those of the factors.
+    let rows = |r: &Mat<f64>| r.as_ref().subrows(nw, n).to_owned();
+    Ok((rows(&f.rc), rows(&f.ro), f.route))
 }
 
 /// Enns' frequency-weighted Gramian of the stable plant `A` (n × n) on the
@@ -651,13 +741,23 @@ pub fn weighted_balancer(
         output.map(|w| (w, None)),
         variant,
         discrete,
+        GramianSolver::Schur,
         par,
     )
 }
 
-/// [`weighted_balancer`] with, for each weight, optionally its real Schur form
-/// (checked by [`require_schur_form`]) so that it is not computed again: the
-/// closed-loop weighting of compensator reduction has its form already.
+/// [`weighted_balancer`] with the Gramian route `solver` (see the module
+/// documentation, "Level-3 route") and, for each weight, optionally its real
+/// Schur form (checked by [`require_schur_form`]) so that it is not computed
+/// again: the closed-loop weighting of compensator reduction has its form
+/// already. [`WeightedBalancer::balancer`]'s [`Balancer::route`] says which
+/// route ran and, for [`GramianSolver::Auto`], why the level-3 one was not used.
+///
+/// Errors: those of [`weighted_balancer`]; `InvalidInput` for
+/// [`GramianSolver::Sign`] with a variant other than [`Variant::Enns`]; for a
+/// forced level-3 solve that is not certified the error of
+/// [`crate::mor::route::gramian_factors`] (`NotStable` naming the plant or a
+/// weight when the cascade is not stable).
 #[allow(clippy::too_many_arguments)]
 pub fn weighted_balancer_schur(
     a: MatRef<'_, f64>,
@@ -668,6 +768,7 @@ pub fn weighted_balancer_schur(
     output: Option<(Weight<'_>, Option<SchurForm<'_>>)>,
     variant: Variant,
     discrete: bool,
+    solver: GramianSolver,
     par: Par,
 ) -> Result<WeightedBalancer> {
     let (n, _, p) = require_system(a, b, c, d)?;
@@ -685,6 +786,57 @@ pub fn weighted_balancer_schur(
     }
     let weights: Vec<Weight<'_>> = input.iter().chain(output.iter()).map(|x| x.0).collect();
     require_finite(&[(a, "A"), (b, "B"), (c, "C"), (d, "D")], &weights)?;
+    let given_schur = input.and_then(|x| x.1).is_some() || output.and_then(|x| x.1).is_some();
+    let cascade_order = n + weights.iter().map(|w| w.a.nrows()).sum::<usize>();
+    let min_order = if discrete {
+        SMITH_MIN_ORDER
+    } else {
+        SIGN_MIN_ORDER
+    };
+    let try_fast = match solver {
+        GramianSolver::Schur => false,
+        GramianSolver::Sign if variant != Variant::Enns => {
+            return Err(GramianError::InvalidInput(format!(
+                "the level-3 Gramian route (solver Sign) computes Enns' Gramians only, \
+                 not the {variant:?} variant (its right-hand side needs the Schur path)"
+            )))
+        }
+        GramianSolver::Sign => true,
+        GramianSolver::Auto => {
+            let cube = |k: usize| (k as f64).powi(3);
+            let schur_cubes = cube(n) + weights.iter().map(|w| cube(w.a.nrows())).sum::<f64>();
+            variant == Variant::Enns
+                && !given_schur
+                && cascade_order >= min_order
+                && SIGN_COST_RATIO * cube(cascade_order) <= schur_cubes
+        }
+    };
+    let mut fallback = None;
+    if try_fast {
+        let system = System { a, b, c, d };
+        match level3_factors(
+            system,
+            input.map(|x| x.0),
+            output.map(|x| x.0),
+            discrete,
+            par,
+        ) {
+            Ok((rc, ro, route)) => {
+                let eye = Mat::<f64>::identity(n, n);
+                let balancer =
+                    Balancer::from_factors_in_basis(a, b, c, d, discrete, eye, rc, ro, par)?
+                        .with_route(route);
+                return Ok(WeightedBalancer {
+                    balancer,
+                    k: None,
+                    l: None,
+                    rhs_min_eig: [0.0, 0.0],
+                });
+            }
+            Err(e) if solver == GramianSolver::Auto => fallback = Some(e.to_string()),
+            Err(e) => return Err(e),
+        }
+    }
     let output_schur = output.and_then(|(_, s)| s).map(dual_schur);
     let (t, z) = real_schur(a, par)?;
     require_stable(t.as_ref(), discrete, "the plant")?;
@@ -727,9 +879,17 @@ pub fn weighted_balancer_schur(
         par,
     )?;
     drop(t);
-    let rc = joined(lc, &sc.e);
-    let ro = joined(lo, &eo);
-    let balancer = Balancer::from_factors_in_basis(a, b, c, d, discrete, z, rc, ro, par)?;
+    let rc = joined(lc, &sc.e, sc.f.ncols() == 0);
+    let ro = joined(lo, &eo, so.f.ncols() == 0);
+    let route = GramianRoute {
+        method: GramianMethod::Schur,
+        fallback,
+        sign: None,
+        smith: None,
+        hsv_floor: 0.0,
+    };
+    let balancer =
+        Balancer::from_factors_in_basis(a, b, c, d, discrete, z, rc, ro, par)?.with_route(route);
     let (k, kd, ratio_c, ratio_o) = (sc.k, so.k, sc.ratio, so.ratio);
     Ok(WeightedBalancer {
         balancer,
