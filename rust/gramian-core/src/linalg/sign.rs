@@ -46,6 +46,17 @@
 //!   takes [`SignOptions::extra_steps`] more steps (default 2; quadratic
 //!   convergence brings `10⁻⁶` to rounding level in two), cut short once
 //!   `‖A_k + I‖_F ≤ 10 n ε ‖A_k‖_F`.
+//! * **The last step by a series.** The step after which the iteration stops
+//!   (the last extra step, or one whose result is predicted at rounding level:
+//!   with `E = A_k + I`, `e = ‖E‖_F ≥ ‖E‖₂`, unscaled,
+//!   `A_{k+1} + I = −E² (I − E)⁻¹ / 2`, so `‖A_{k+1} + I‖_F ≤ e² / (2 (1 − e))`)
+//!   needs `A_k⁻¹` only on the factors and not `A_{k+1}`: when `e ≤ 10⁻²` it
+//!   applies the Neumann series `A_k⁻¹ Z = −Σ_{j ≤ J} Eʲ Z` with the first `J`
+//!   for which the remainder `e^{J+1} / (1 − e) ≤ ε` (relative to `‖Z‖₂`),
+//!   provided its `J` products with the factors cost less than an inverse
+//!   (`J (r_c + r_o) < n + r_c + r_o`; in practice `J = 1`, two products
+//!   `E Z` instead of `2 n³` flops: one inverse in six saved).
+//!   [`SignInfo::distance`] is then the bound above.
 //!
 //! # Certification
 //!
@@ -196,9 +207,10 @@ impl fmt::Display for SignFailure {
 /// What the iteration did.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SignInfo {
-    /// Number of steps (inverses) taken.
+    /// Number of steps taken (inverses, and a last step by the series).
     pub iterations: usize,
-    /// Final `‖A_k + I‖_F / ‖A_k‖_F`.
+    /// Final `‖A_k + I‖_F / ‖A_k‖_F` (after a last step by the series, its
+    /// upper bound).
     pub distance: f64,
     /// Smallest reciprocal condition number of the iterates.
     pub rcond: f64,
@@ -299,7 +311,10 @@ pub fn gramian_factors_sign(
     let mut l = compress(c.transpose().to_owned(), tau, par)?;
     info.max_rank_c = r.ncols();
     info.max_rank_o = l.ncols();
-    info.distance = distance_to_minus_identity(ak.as_ref());
+    let mut norms = IterateNorms::of(&ak);
+    info.distance = norms.distance;
+    let mut inverter = Inverter::new(n, par);
+    let mut inv = Mat::<f64>::zeros(n, n);
     let mut scaling = true;
     let mut converged = false;
     let mut extra = 0;
@@ -314,21 +329,55 @@ pub fn gramian_factors_sign(
             break;
         }
         let step = info.iterations;
-        let inv = match inverse(ak.as_ref(), par) {
-            Some(inv) => inv,
-            None => {
-                failure = Some(SignFailure::IllConditioned { step, rcond: 0.0 });
+        // The last step by the Neumann series of A_k⁻¹ when that is cheaper
+        // than the inverse (see the module documentation).
+        let last = converged && extra + 1 >= opts.extra_steps;
+        if let Some(terms) = (!scaling)
+            .then(|| neumann_terms(&norms, last, rounding, n, r.ncols() + l.ncols()))
+            .flatten()
+        {
+            // E = A_k + I; A_k⁻¹ Z = −Σ_{j ≤ J} Eʲ Z up to rounding.
+            for i in 0..n {
+                ak[(i, i)] += 1.0;
+            }
+            let s = std::f64::consts::FRAC_1_SQRT_2;
+            let (wr, wl) = (
+                neumann_extend(&r, ak.as_ref(), terms, s, par),
+                neumann_extend(&l, ak.transpose(), terms, s, par),
+            );
+            if !(wr.norm_l2().is_finite() && wl.norm_l2().is_finite()) {
+                failure = Some(SignFailure::Breakdown { step });
                 break;
             }
+            r = compress(wr, tau, par)?;
+            l = compress(wl, tau, par)?;
+            info.max_rank_c = info.max_rank_c.max(r.ncols());
+            info.max_rank_o = info.max_rank_o.max(l.ncols());
+            info.iterations += 1;
+            info.distance = norms.next_distance_bound(n);
+            let rank = r.ncols().max(l.ncols());
+            if rank as f64 > opts.max_rank_ratio * nf && rank > 2 * (b.ncols() + c.nrows()) {
+                failure = Some(SignFailure::RankLimit { step, rank });
+            }
+            break;
+        }
+        if !inverter.invert(&ak, &mut inv, par) {
+            failure = Some(SignFailure::IllConditioned { step, rcond: 0.0 });
+            break;
+        }
+        let (inv_norm1, inv_fro) = norm1_and_frobenius(&inv);
+        let rcond = if inv_fro.is_finite() {
+            1.0 / (norms.norm1 * inv_norm1)
+        } else {
+            0.0
         };
-        let rcond = 1.0 / (norm1(ak.as_ref()) * norm1(inv.as_ref()));
         info.rcond = info.rcond.min(rcond);
         if rcond.is_nan() || rcond < opts.rcond_min {
             failure = Some(SignFailure::IllConditioned { step, rcond });
             break;
         }
         let ck = if scaling {
-            (ak.norm_l2() / inv.norm_l2()).sqrt()
+            (norms.frobenius / inv_fro).sqrt()
         } else {
             1.0
         };
@@ -363,17 +412,11 @@ pub fn gramian_factors_sign(
             failure = Some(SignFailure::RankLimit { step, rank });
             break;
         }
-        // A_{k+1} = (A_k / c + c A_k⁻¹) / 2, and its change.
-        let mut next = Mat::<f64>::from_fn(n, n, |i, j| 0.5 * (ak[(i, j)] / ck + ck * inv[(i, j)]));
-        let change = {
-            let mut d = next.clone();
-            d -= &ak;
-            d.norm_l2() / next.norm_l2()
-        };
-        std::mem::swap(&mut ak, &mut next);
-        drop(next);
+        // A_{k+1} = (A_k / c + c A_k⁻¹) / 2 in place, and its change.
+        let change = update(&mut ak, &inv, ck);
+        norms = IterateNorms::of(&ak);
         let previous = info.distance;
-        info.distance = distance_to_minus_identity(ak.as_ref());
+        info.distance = norms.distance;
         info.iterations += 1;
         if !info.distance.is_finite() {
             failure = Some(SignFailure::IllConditioned { step, rcond: 0.0 });
@@ -411,6 +454,7 @@ pub fn gramian_factors_sign(
             break;
         }
     }
+    drop(inv);
     drop(ak);
     let half = faer::Scale(std::f64::consts::FRAC_1_SQRT_2);
     r *= half;
@@ -433,57 +477,190 @@ pub fn gramian_factors_sign(
     Ok(SignFactors { r, l, info })
 }
 
-/// `‖A + I‖_F / ‖A‖_F`.
-fn distance_to_minus_identity(a: MatRef<'_, f64>) -> f64 {
-    let n = a.nrows();
-    let mut d = a.to_owned();
-    for i in 0..n {
-        d[(i, i)] += 1.0;
-    }
-    d.norm_l2() / a.norm_l2()
+/// Norms of an iterate `A_k` (one pass over it).
+#[derive(Debug, Clone, Copy)]
+struct IterateNorms {
+    /// `‖A_k‖₁` (largest absolute column sum).
+    norm1: f64,
+    /// `‖A_k‖_F`.
+    frobenius: f64,
+    /// `‖A_k + I‖_F / ‖A_k‖_F`.
+    distance: f64,
 }
 
-/// `A⁻¹` by partial-pivoting LU; `None` when a pivot is zero or the inverse
-/// overflows. Needs `n ≥ 1`.
-fn inverse(a: MatRef<'_, f64>, par: Par) -> Option<Mat<f64>> {
-    let n = a.nrows();
-    let mut factors = a.to_owned();
-    let mut perm = vec![0usize; n];
-    let mut perm_inv = vec![0usize; n];
-    let mut mem = MemBuffer::new(
-        lu::lu_in_place_scratch::<usize, f64>(n, n, par, Default::default())
-            .or(lu_inverse::inverse_scratch::<usize, f64>(n, par)),
-    );
-    let (_, p) = lu::lu_in_place(
-        factors.as_mut(),
-        &mut perm,
-        &mut perm_inv,
-        par,
-        MemStack::new(&mut mem),
-        Default::default(),
-    );
-    if (0..n).any(|i| factors[(i, i)] == 0.0) {
+impl IterateNorms {
+    fn of(a: &Mat<f64>) -> Self {
+        let (mut norm1, mut sq, mut shifted) = (0.0f64, 0.0f64, 0.0f64);
+        for j in 0..a.ncols() {
+            let col = a.col_as_slice(j);
+            // ‖A + I‖_F² differs from ‖A‖_F² only in the diagonal entry; the
+            // off-diagonal squares are summed apart (no cancellation when A ≈ −I).
+            let (mut abs, mut off) = (0.0, 0.0);
+            for (i, &x) in col.iter().enumerate() {
+                abs += x.abs();
+                if i != j {
+                    off += x * x;
+                }
+            }
+            norm1 = norm1.max(abs);
+            let d = col.get(j).copied().unwrap_or(0.0);
+            sq += off + d * d;
+            shifted += off + (d + 1.0) * (d + 1.0);
+        }
+        let frobenius = sq.sqrt();
+        Self {
+            norm1,
+            frobenius,
+            distance: shifted.sqrt() / frobenius,
+        }
+    }
+
+    /// `e = ‖A_k + I‖_F` (≥ `‖E‖₂` for `E = A_k + I`).
+    fn shift_norm(&self) -> f64 {
+        self.distance * self.frobenius
+    }
+
+    /// Upper bound on `‖A_{k+1} + I‖_F / ‖A_{k+1}‖_F` after an unscaled step:
+    /// `A_{k+1} + I = −E² (I − E)⁻¹ / 2`, so `‖A_{k+1} + I‖_F ≤ e² / (2 (1 − e))`,
+    /// and `‖A_{k+1}‖_F ≥ √n − ‖A_{k+1} + I‖_F`.
+    fn next_distance_bound(&self, n: usize) -> f64 {
+        let e = self.shift_norm();
+        let next = e * e / (2.0 * (1.0 - e));
+        next / ((n as f64).sqrt() - next)
+    }
+}
+
+/// Number `J` of terms of the Neumann series `A_k⁻¹ Z = −Σ_{j ≤ J} Eʲ Z`
+/// (`E = A_k + I`) for the last step, or `None` when the inverse is used: the
+/// series is used only for the step after which the iteration stops (`last`,
+/// or the predicted distance at rounding level), with `e = ‖E‖_F ≤ 10⁻²`, a
+/// truncation error `e^{J+1} / (1 − e) ≤ ε`, and when its `J` products with the
+/// `k` factor columns (`2 n² k J` flops) cost less than the inverse and one
+/// product (`2 n³ + 2 n² k`).
+fn neumann_terms(
+    norms: &IterateNorms,
+    last: bool,
+    rounding: f64,
+    n: usize,
+    k: usize,
+) -> Option<usize> {
+    let e = norms.shift_norm();
+    if e.is_nan() || e > 1e-2 || !(last || norms.next_distance_bound(n) <= rounding) {
         return None;
     }
-    let mut inv = Mat::<f64>::zeros(n, n);
-    // `inverse` reads the strictly lower part of its `L` argument (unit
-    // diagonal implied) and the upper triangle of `U`: both live in `factors`.
-    lu_inverse::inverse(
-        inv.as_mut(),
-        factors.as_ref(),
-        factors.as_ref(),
-        p,
-        par,
-        MemStack::new(&mut mem),
-    );
-    inv.norm_l2().is_finite().then_some(inv)
+    let mut terms = 1;
+    let mut tail = e * e / (1.0 - e);
+    while tail > f64::EPSILON {
+        terms += 1;
+        tail *= e;
+    }
+    ((terms - 1) * k < n).then_some(terms)
 }
 
-/// 1-norm (largest absolute column sum).
-fn norm1(a: MatRef<'_, f64>) -> f64 {
-    (0..a.ncols())
-        .map(|j| (0..a.nrows()).map(|i| a[(i, j)].abs()).sum::<f64>())
-        .fold(0.0, f64::max)
+/// `[Z, −Σ_{j ≤ J} Eʲ Z] · s` (`op = E` or `Eᵀ`, `Z` n×k).
+fn neumann_extend(z: &Mat<f64>, op: MatRef<'_, f64>, terms: usize, s: f64, par: Par) -> Mat<f64> {
+    let (n, k) = z.shape();
+    let mut term = z.clone();
+    let mut sum = z.clone();
+    let mut next = Mat::<f64>::zeros(n, k);
+    for _ in 0..terms {
+        matmul(next.as_mut(), Accum::Replace, op, term.as_ref(), 1.0, par);
+        std::mem::swap(&mut term, &mut next);
+        sum += &term;
+    }
+    let mut w = Mat::<f64>::zeros(n, 2 * k);
+    w.as_mut().subcols_mut(0, k).copy_from(z.as_ref());
+    w.as_mut().subcols_mut(k, k).copy_from(sum.as_ref());
+    w *= faer::Scale(s);
+    for j in k..2 * k {
+        for x in w.col_as_slice_mut(j) {
+            *x = -*x;
+        }
+    }
+    w
+}
+
+/// `A ← (A / c + c A⁻¹) / 2` in place (one pass); returns
+/// `‖A_new − A_old‖_F / ‖A_new‖_F`.
+fn update(a: &mut Mat<f64>, inv: &Mat<f64>, c: f64) -> f64 {
+    let (h, hc) = (0.5 / c, 0.5 * c);
+    let (mut change, mut size) = (0.0f64, 0.0f64);
+    for j in 0..a.ncols() {
+        for (x, &y) in a.col_as_slice_mut(j).iter_mut().zip(inv.col_as_slice(j)) {
+            let new = h * *x + hc * y;
+            let d = new - *x;
+            change += d * d;
+            size += new * new;
+            *x = new;
+        }
+    }
+    (change / size).sqrt()
+}
+
+/// `(‖A‖₁, ‖A‖_F)` in one pass.
+fn norm1_and_frobenius(a: &Mat<f64>) -> (f64, f64) {
+    let (mut norm1, mut sq) = (0.0f64, 0.0f64);
+    for j in 0..a.ncols() {
+        let (mut abs, mut s2) = (0.0, 0.0);
+        for &x in a.col_as_slice(j) {
+            abs += x.abs();
+            s2 += x * x;
+        }
+        norm1 = norm1.max(abs);
+        sq += s2;
+    }
+    (norm1, sq.sqrt())
+}
+
+/// The LU-based inverse with its buffers kept across the steps.
+struct Inverter {
+    factors: Mat<f64>,
+    perm: Vec<usize>,
+    perm_inv: Vec<usize>,
+    mem: MemBuffer,
+}
+
+impl Inverter {
+    fn new(n: usize, par: Par) -> Self {
+        Self {
+            factors: Mat::zeros(n, n),
+            perm: vec![0; n],
+            perm_inv: vec![0; n],
+            mem: MemBuffer::new(
+                lu::lu_in_place_scratch::<usize, f64>(n, n, par, Default::default())
+                    .or(lu_inverse::inverse_scratch::<usize, f64>(n, par)),
+            ),
+        }
+    }
+
+    /// `out ← A⁻¹` by partial-pivoting LU (`A` and `out` n×n, the `n` of
+    /// [`Inverter::new`]); false when a pivot is zero.
+    fn invert(&mut self, a: &Mat<f64>, out: &mut Mat<f64>, par: Par) -> bool {
+        let n = a.nrows();
+        self.factors.copy_from(a);
+        let (_, p) = lu::lu_in_place(
+            self.factors.as_mut(),
+            &mut self.perm,
+            &mut self.perm_inv,
+            par,
+            MemStack::new(&mut self.mem),
+            Default::default(),
+        );
+        if (0..n).any(|i| self.factors[(i, i)] == 0.0) {
+            return false;
+        }
+        // `inverse` reads the strictly lower part of its `L` argument (unit
+        // diagonal implied) and the upper triangle of `U`: both live in `factors`.
+        lu_inverse::inverse(
+            out.as_mut(),
+            self.factors.as_ref(),
+            self.factors.as_ref(),
+            p,
+            par,
+            MemStack::new(&mut self.mem),
+        );
+        true
+    }
 }
 
 /// Column compression of `Z` (n×k): `Z = Q T`, `T = U Σ Vᵀ`, returns `Q U₁ Σ₁`

@@ -88,7 +88,8 @@ fn inverse_is_an_inverse() {
     let mut rng = StdRng::seed_from_u64(1);
     for n in [1, 3, 70, 150] {
         let a = stable(&mut rng, n);
-        let inv = inverse(a.as_ref(), Par::Seq).unwrap();
+        let mut inv = Mat::zeros(n, n);
+        assert!(Inverter::new(n, Par::Seq).invert(&a, &mut inv, Par::Seq));
         let id = mul(a.as_ref(), inv.as_ref());
         assert!(rel(&id, &Mat::identity(n, n)) < 1e-12);
     }
@@ -383,4 +384,54 @@ fn factored_residual_matches_the_dense_one() {
         (dense - factored).abs() <= 1e-12 * dense,
         "{dense} {factored}"
     );
+}
+
+#[test]
+fn neumann_last_step_matches_the_inverse() {
+    // A = −I + E with ‖E‖_F = 1e-6: the series step equals [Z, A⁻¹ Z] / √2.
+    let mut rng = StdRng::seed_from_u64(21);
+    let n = 60;
+    let g = randn(&mut rng, n, n);
+    let scale = 1e-6 / g.norm_l2();
+    let a = Mat::from_fn(n, n, |i, j| {
+        scale * g[(i, j)] - if i == j { 1.0 } else { 0.0 }
+    });
+    let z = randn(&mut rng, n, 3);
+    let norms = IterateNorms::of(&a);
+    assert!((norms.shift_norm() - 1e-6).abs() < 1e-15);
+    // Not the last step and not at rounding level after it: the inverse.
+    assert_eq!(neumann_terms(&norms, false, 1e-30, n, 6), None);
+    let terms = neumann_terms(&norms, true, 0.0, n, 6).unwrap();
+    assert_eq!(terms, 2); // e³ / (1 − e) ≤ ε < e² / (1 − e)
+                          // Too many factor columns: the inverse is cheaper.
+    assert_eq!(neumann_terms(&norms, true, 0.0, n, n), None);
+    let mut inv = Mat::zeros(n, n);
+    assert!(Inverter::new(n, Par::Seq).invert(&a, &mut inv, Par::Seq));
+    let s = std::f64::consts::FRAC_1_SQRT_2;
+    let e = Mat::from_fn(n, n, |i, j| a[(i, j)] + if i == j { 1.0 } else { 0.0 });
+    let w = neumann_extend(&z, e.as_ref(), terms, s, Par::Seq);
+    let iz = mul(inv.as_ref(), z.as_ref());
+    let reference = Mat::from_fn(n, 6, |i, j| {
+        s * if j < 3 { z[(i, j)] } else { iz[(i, j - 3)] }
+    });
+    assert!(rel(&w, &reference) < 1e-15, "{:.1e}", rel(&w, &reference));
+    // The distance of an iterate near −I is computed without cancellation.
+    let (d, exact) = (norms.distance * norms.frobenius, e.norm_l2());
+    assert!((d - exact).abs() <= 1e-14 * exact, "{d:e} vs {exact:e}");
+}
+
+#[test]
+fn last_step_by_the_series_keeps_the_accuracy() {
+    // Random stable systems large enough that the series is cheaper: the
+    // iteration stops after a series step (the distance is its bound, far
+    // below what a computed iterate can show) and the Gramians agree with
+    // Hammarling's.
+    let mut rng = StdRng::seed_from_u64(23);
+    let n = 120;
+    let a = stable(&mut rng, n);
+    let b = randn(&mut rng, n, 2);
+    let c = randn(&mut rng, 2, n);
+    let (g, h, info) = compare(&a, &b, &c);
+    assert!(info.distance < 1e-17, "{info:?}");
+    assert!(g < 1e-10 && h < 1e-8, "{g:.1e} {h:.1e}");
 }
