@@ -93,6 +93,21 @@ def test_auto_takes_the_smith_route_and_agrees_with_schur_and_ab09ad():
     assert err >= 0.2 * smith.hsv[10]  # the bound is not vacuous: the error is ≥ σ_{r+1}
 
 
+def test_rank_above_n_over_4_is_accepted_below_the_floor():
+    # Four ports at n = 400: factor ranks ≈ 105, above n/4 = 100 (refused before,
+    # after the work was done) and below the floor min(n/3, 128) = 128.
+    rng = np.random.default_rng(4)
+    n = 400
+    sys = tustin(rng, n, 4)
+    red = gramian.balanced_truncation(sys, 10)
+    assert red.info["gramian_method"] == "smith", red.info["gramian_fallback"]
+    _, _, info = gramian._core.gramian_factors_smith(sys.A, sys.B, sys.C, compression=1e-6,
+                                                     max_rank_ratio=1.0)
+    assert n / 4 < max(info["max_rank_c"], info["max_rank_o"]) <= 128
+    ref = ab09ad_hsv_d(sys)
+    assert gap(red.hsv, ref) <= 1e-8
+
+
 @pytest.mark.parametrize("f", [gramian.schur_bt, gramian.singular_perturbation, gramian.hsv])
 def test_other_methods_take_the_smith_route(f):
     rng = np.random.default_rng(2)

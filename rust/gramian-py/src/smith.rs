@@ -17,9 +17,10 @@ use pyo3::types::PyDict;
 /// blocks), `rcond` (the stability margin proved, `1 − radius_bound`),
 /// `residual_c`, `residual_o`, `rank_c`, `rank_o`, `max_rank_c`, `max_rank_o`;
 /// and `radius_bound` (Gelfand's upper bound on the spectral radius).
-/// `max_iter` and `max_rank_ratio` override the core's defaults (tests).
+/// `max_iter`, `max_rank_ratio` and `compression` (multiple of `√(n ε)`)
+/// override the core's defaults (tests, benchmarks).
 #[pyfunction]
-#[pyo3(signature = (a, b, c, max_iter=None, max_rank_ratio=None))]
+#[pyo3(signature = (a, b, c, max_iter=None, max_rank_ratio=None, compression=None))]
 fn gramian_factors_smith<'py>(
     py: Python<'py>,
     a: PyReadonlyArray2<'py, f64>,
@@ -27,6 +28,7 @@ fn gramian_factors_smith<'py>(
     c: PyReadonlyArray2<'py, f64>,
     max_iter: Option<usize>,
     max_rank_ratio: Option<f64>,
+    compression: Option<f64>,
 ) -> PyResult<(Arr<'py>, Arr<'py>, Bound<'py, PyDict>)> {
     let (av, bv, cv) = (view(&a, "a")?, view(&b, "b")?, view(&c, "c")?);
     let mut opts = SmithOptions::default();
@@ -35,6 +37,9 @@ fn gramian_factors_smith<'py>(
     }
     if let Some(x) = max_rank_ratio {
         opts.max_rank_ratio = x;
+    }
+    if let Some(x) = compression {
+        opts.compression = x;
     }
     let s = run(py, || factors(av, bv, cv, parallelism(av.nrows()), &opts))?;
     let i = &s.info;

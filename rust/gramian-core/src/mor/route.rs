@@ -15,7 +15,7 @@
 //! * [`GramianSolver::Sign`]: the level-3 iteration. In continuous time the
 //!   dual factored sign iteration (at most [`SIGN_MAX_STEPS`] steps), in
 //!   discrete time the squared Smith iteration (rank limit
-//!   [`SMITH_MAX_RANK_RATIO`]` · n`); low-rank factors `R`, `L` with
+//!   [`smith_rank_limit`]` · n`: `n/4`, at least `min(n/3, 128)`); low-rank factors `R`, `L` with
 //!   `P = R Rᵀ`, `Q = L Lᵀ` (in the basis `Z = I`), accepted only when certified
 //!   (see the module documentations of [`crate::linalg::sign`] and
 //!   [`crate::linalg::smith`]); an uncertified result is an error, never used.
@@ -93,15 +93,40 @@ pub const SMITH_MIN_ORDER: usize = 200;
 
 /// Rank limit of the squared Smith factors on the balanced-truncation route
 /// (both [`GramianSolver::Auto`] and [`GramianSolver::Sign`]), as a fraction of
-/// n. The limit is checked after every step's compression
-/// ([`crate::linalg::smith`]), so a refused run stops at the first step whose
-/// factor exceeds it. Measured (`benches/bench_smith.py` systems, n = 800,
-/// AVX2, under load): Smith / Schur time 0.27 at factor ranks ≈ 93, 2.1 at
-/// ranks ≈ 355 (the compressions dominate). On the high-rank `disk` system at
-/// n = 800 a refused attempt (6 steps, rank 256) costs 0.15 s against 0.79 s
-/// for the Schur path (+19 %); with the limit n/3 it reached rank 395 before
-/// stopping and cost 0.49 s (+72 %).
+/// n, for large n; [`smith_rank_limit`] raises it to `min(n/3, `
+/// [`SMITH_MIN_RANK_LIMIT`]`)` for small n. The limit is checked after every
+/// step's compression ([`crate::linalg::smith`]), so a refused run stops at
+/// the first step whose factor exceeds it. Measured (`benches/bench_smith.py`
+/// systems, n = 800, AVX2, under load): Smith / Schur time 0.27 at factor
+/// ranks ≈ 93, 2.1 at ranks ≈ 355 (the compressions dominate). On the
+/// high-rank `disk` system at n = 800 a refused attempt (6 steps, rank 256)
+/// costs 0.15 s against 0.79 s for the Schur path (+19 %); with the limit n/3
+/// it reached rank 395 before stopping and cost 0.49 s (+72 %).
 pub const SMITH_MAX_RANK_RATIO: f64 = 0.25;
+
+/// Floor of the Smith rank limit for small n (capped at n/3): the cost of an
+/// accepted run depends on the rank ratio `r/n` (the compressions cost
+/// `≈ 40 n r²` per step against `2 n³` for the squaring), and the run's total
+/// against the Schur path's stays below 0.75 up to `r ≈ n/3`. Measured with
+/// `benches/bench_bt_route.py`'s discrete systems (CPU time, one thread,
+/// AVX2, under load), Smith / Schur: 0.42 at n = 400, r = 106 (refused by
+/// n/4 = 100 before: the attempt was wasted and `auto` was slower than the
+/// Schur path alone); 0.56 at n = 300, r = 103; 0.73 at n = 600, r = 207;
+/// 0.82 at n = 400, r = 150; 0.96–1.4 at r/n ≈ 0.48. Gramians of four-port
+/// systems have ranks ≈ 100 for every n ≥ 250, so the floor accepts them from
+/// n ≈ 300 on, where n/4 refused them up to n ≈ 420.
+pub const SMITH_MIN_RANK_LIMIT: usize = 128;
+
+/// The Smith rank limit of the balanced-truncation route as a fraction of n:
+/// `max(n/4, min(n/3, 128)) / n` (see [`SMITH_MAX_RANK_RATIO`] and
+/// [`SMITH_MIN_RANK_LIMIT`]).
+pub fn smith_rank_limit(n: usize) -> f64 {
+    if n == 0 {
+        return SMITH_MAX_RANK_RATIO;
+    }
+    let floor = (SMITH_MIN_RANK_LIMIT as f64).min(n as f64 / 3.0);
+    SMITH_MAX_RANK_RATIO.max(floor / n as f64)
+}
 
 /// Compression tolerance of the sign and Smith factors for balanced truncation, as a
 /// multiple of `√(n ε)` (see the module documentation).
@@ -219,7 +244,7 @@ pub fn gramian_factors(
         let (method, r, l, failure) = if discrete {
             let opts = SmithOptions {
                 compression: BT_COMPRESSION,
-                max_rank_ratio: SMITH_MAX_RANK_RATIO,
+                max_rank_ratio: smith_rank_limit(n),
                 ..SmithOptions::default()
             };
             let s = gramian_factors_smith(a, b, c, par, &opts)?;
@@ -338,6 +363,17 @@ mod tests {
                 assert!((s - z).abs() <= auto.route().hsv_floor + 1e-12 * hz[0]);
             }
         }
+    }
+
+    #[test]
+    fn smith_rank_limit_has_a_floor_below_n_third() {
+        let limit = |n: usize| smith_rank_limit(n) * n as f64;
+        assert!((limit(400) - 128.0).abs() < 1e-9);
+        assert!((limit(300) - 100.0).abs() < 1e-9);
+        assert!((limit(200) - 200.0 / 3.0).abs() < 1e-9);
+        assert!((limit(512) - 128.0).abs() < 1e-9);
+        assert!((limit(1000) - 250.0).abs() < 1e-9);
+        assert_eq!(smith_rank_limit(0), SMITH_MAX_RANK_RATIO);
     }
 
     #[test]
