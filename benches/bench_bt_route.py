@@ -19,6 +19,13 @@ values ≥ 1e-10·σ₁, and the largest difference relative to σ₁).
 ``tustin``), ``auto`` (the certified squared Smith iteration, Schur fallback)
 and ``schur`` against ``slycot.ab09ad('D', 'B', 'N', ...)``.
 
+``--growth [--sizes 500 1000 2000 4000] [--growth-ref-max 2000]`` instead times
+``balanced_truncation(sys, r, solver='auto')`` alone over the sizes (AB09AD beside
+it up to ``--growth-ref-max``), prints the exponent ``k`` of the least-squares fit
+``time ∝ nᵏ`` and the peak extra memory of each run (the rise of the peak resident
+set size ``VmHWM`` over the resident size before the call, after resetting the
+peak through ``/proc/self/clear_refs``; Linux) in multiples of ``n²`` doubles.
+
 ``--crossover [--sizes 50 100 150 200 300]`` instead times the balancing step
 alone (``_core.Balancer`` with ``solver='sign'`` and ``'schur'``), the
 measurement behind the core's ``SIGN_MIN_ORDER``.
@@ -72,6 +79,59 @@ def crossover(args):
         print(f"{n:5d} {ts:8.4f} {tz:8.4f} {ts / tz:10.2f} {routes['sign'].get('sign_iterations', 0):3d}")
 
 
+def _status_kib(key):
+    with open("/proc/self/status") as f:
+        for line in f:
+            if line.startswith(key + ":"):
+                return int(line.split()[1])
+    raise KeyError(key)
+
+
+def peak_extra_bytes(fn):
+    """Run `fn` once; return (its result, the rise of the peak RSS in bytes) or
+    (result, None) where the peak cannot be reset."""
+    try:
+        with open("/proc/self/clear_refs", "w") as f:
+            f.write("5")  # reset VmHWM to the current RSS
+        base = _status_kib("VmRSS")
+    except OSError:
+        return fn(), None
+    out = fn()
+    return out, 1024 * (_status_kib("VmHWM") - base)
+
+
+def growth(args):
+    import slycot
+
+    print(f"{'n':>5} {'auto s':>8} {'ab09ad s':>9} {'ab09ad/auto':>11} {'route':>6} {'it':>3} "
+          f"{'peak extra / n² doubles':>24}")
+    sizes, times = [], []
+    for n in args.sizes:
+        a, b, c = problem(n, args.ports)
+        m, p = b.shape[1], c.shape[0]
+        sys = StateSpace(a, b, c, np.zeros((p, m)))
+        t, tr, extra = [], [], []
+        for _ in range(args.repeat):  # interleaved
+            t0 = time.perf_counter()
+            red, grown = peak_extra_bytes(lambda: balanced_truncation(sys, args.order, solver="auto"))
+            t.append(time.perf_counter() - t0)
+            extra.append(grown)
+            if n <= args.growth_ref_max:
+                dt, _ = once(lambda: slycot.ab09ad("C", "B", "N", n, m, p, a.copy(), b.copy(), c.copy(),
+                                                   nr=args.order, tol=0.0))
+                tr.append(dt)
+        ta = min(t)
+        sizes.append(n)
+        times.append(ta)
+        mem = "n/a" if None in extra else f"{max(extra) / (8.0 * n * n):.1f}"
+        ref = f"{min(tr):9.3f} {min(tr) / ta:11.2f}" if tr else f"{'-':>9} {'-':>11}"
+        print(f"{n:5d} {ta:8.3f} {ref} {red.info['gramian_method']:>6} "
+              f"{red.info.get('sign_iterations', 0):3d} {mem:>24}", flush=True)
+    if len(sizes) >= 2:
+        k = np.polyfit(np.log(sizes), np.log(times), 1)[0]
+        print(f"fitted exponent: time ∝ n^{k:.2f} over n = {sizes[0]}..{sizes[-1]}")
+
+
 def bt(args):
     import slycot
 
@@ -113,11 +173,16 @@ def main():
     ap.add_argument("--order", type=int, default=10)
     ap.add_argument("--crossover", action="store_true")
     ap.add_argument("--discrete", action="store_true")
+    ap.add_argument("--growth", action="store_true")
+    ap.add_argument("--growth-ref-max", type=int, default=2000)
     args = ap.parse_args()
     print(cpu())
     print(f"RAYON_NUM_THREADS={os.environ.get('RAYON_NUM_THREADS')} "
           f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}")
-    if args.crossover:
+    if args.growth:
+        args.sizes = args.sizes or [500, 1000, 2000, 4000]
+        growth(args)
+    elif args.crossover:
         args.sizes = args.sizes or [50, 100, 150, 200, 300]
         crossover(args)
     else:
