@@ -183,7 +183,9 @@ def test_benchmark_models(name):
         auto = gramian.balanced_truncation(sys, r)
         assert auto.info["gramian_method"] == "schur"
         if a.shape[0] >= SIGN_MIN_ORDER:
-            assert "rank" in auto.info["gramian_fallback"]
+            # iss1R's A is 135 decoupled 2×2 blocks: 'auto' does not even try
+            reason = auto.info["gramian_fallback"]
+            assert "rank" in reason or "decouples into diagonal blocks" in reason
         np.testing.assert_array_equal(auto.hsv, schur.hsv)
         return
     assert sign.info["gramian_method"] == "sign"

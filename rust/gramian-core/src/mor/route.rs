@@ -23,7 +23,8 @@
 //!   systems of order `n ≥` [`SIGN_MIN_ORDER`] and discrete-time systems of
 //!   order `n ≥` [`SMITH_MIN_ORDER`], falling back to the Schur path whenever it
 //!   is not certified (the reason is kept in [`GramianRoute::fallback`]); the
-//!   Schur path otherwise.
+//!   Schur path otherwise, and also when `A` is reducible to diagonal blocks all
+//!   smaller than that order (their Schur forms are cheap; the reason is kept too).
 //!
 //! Compression: for balanced truncation the sign and Smith factors are compressed with
 //! [`BT_COMPRESSION`]` · √(n ε)` (relative to the largest singular value of
@@ -42,6 +43,7 @@
 
 use crate::error::Result;
 use crate::linalg::hammarling::gramian_factors_schur;
+use crate::linalg::schur::decouple::decouple;
 use crate::linalg::schur::real_schur;
 use crate::linalg::sign::{gramian_factors_sign, SignInfo, SignOptions};
 use crate::linalg::smith::{gramian_factors_smith, SmithInfo, SmithOptions};
@@ -231,12 +233,22 @@ pub fn gramian_factors(
     } else {
         SIGN_MIN_ORDER
     };
+    let mut fallback = None;
     let try_fast = match solver {
         GramianSolver::Schur => false,
         GramianSolver::Sign => true,
-        GramianSolver::Auto => n >= min_order,
+        GramianSolver::Auto if n < min_order => false,
+        GramianSolver::Auto => match largest_decoupled_block(a) {
+            Some(k) if k < min_order => {
+                fallback = Some(format!(
+                    "A decouples into diagonal blocks of order at most {k}: \
+                     the Schur path is cheaper"
+                ));
+                false
+            }
+            _ => true,
+        },
     };
-    let mut fallback = None;
     let mut sign_info = None;
     let mut smith_info = None;
     if try_fast {
@@ -293,6 +305,15 @@ pub fn gramian_factors(
         ro,
         route: GramianRoute::schur(fallback, sign_info, smith_info),
     })
+}
+
+/// The order of the largest diagonal block of the block triangular form of a
+/// reducible `A` ([`decouple`]; `None` when `A` is irreducible). The Schur path
+/// then costs `Σ kᵢ³` for the blocks' Schur forms (iss1R: 135 blocks of order 2,
+/// its Schur form 1 ms), the level-3 route still `O(n³)` per step.
+fn largest_decoupled_block(a: MatRef<'_, f64>) -> Option<usize> {
+    let d = decouple(a)?;
+    (0..d.len()).map(|b| d.block(b).len()).max()
 }
 
 /// `‖R‖₂` of a factor with orthogonal columns: the largest column norm.
@@ -388,6 +409,30 @@ mod tests {
         let auto = balancer(&sys, true, GramianSolver::Auto).unwrap();
         assert_eq!(auto.route().method, GramianMethod::Schur);
         assert!(auto.route().smith.is_none());
+    }
+
+    #[test]
+    fn auto_keeps_the_schur_path_for_a_matrix_of_small_decoupled_blocks() {
+        // Modal form of a lightly damped structure, as iss1R: 2×2 blocks only.
+        let n = SIGN_MIN_ORDER + 10;
+        let (_, b, c, d) = system(n, 3, 8);
+        let a = Mat::from_fn(n, n, |i, j| {
+            let (k, w) = (i / 2, 1.0 + (i / 2) as f64);
+            match (i == j, j / 2 == k, i % 2) {
+                (true, _, _) => -0.01 * w,
+                (false, true, 0) => w,
+                (false, true, _) => -w,
+                _ => 0.0,
+            }
+        });
+        let sys = (a, b, c, d);
+        let auto = balancer(&sys, false, GramianSolver::Auto).unwrap();
+        assert_eq!(auto.route().method, GramianMethod::Schur);
+        assert!(auto.route().sign.is_none(), "no sign attempt");
+        let reason = auto.route().fallback.clone().unwrap();
+        assert!(reason.contains("order at most 2"), "{reason}");
+        let schur = balancer(&sys, false, GramianSolver::Schur).unwrap();
+        assert_eq!(auto.hsv(), schur.hsv());
     }
 
     /// The stable random `A/4` with its first state replaced by a decoupled
