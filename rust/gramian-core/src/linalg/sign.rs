@@ -480,7 +480,7 @@ fn inverse(a: MatRef<'_, f64>, par: Par) -> Option<Mat<f64>> {
 }
 
 /// 1-norm (largest absolute column sum).
-fn norm1(a: MatRef<'_, f64>) -> f64 {
+pub(crate) fn norm1(a: MatRef<'_, f64>) -> f64 {
     (0..a.ncols())
         .map(|j| (0..a.nrows()).map(|i| a[(i, j)].abs()).sum::<f64>())
         .fold(0.0, f64::max)

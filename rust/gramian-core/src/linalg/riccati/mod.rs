@@ -33,11 +33,13 @@ mod discrete;
 mod doubling;
 mod newton;
 mod scaling;
+mod sign;
 mod stability;
 pub(crate) mod standard;
 mod subspace;
 
 pub use complex::{solve_continuous_are_complex, solve_discrete_are_complex, ComplexProblem};
+pub use sign::SignReport;
 
 use crate::error::{require_shape, require_square, GramianError, Result};
 use crate::linalg::sylvester::require_finite;
@@ -216,7 +218,51 @@ fn factor_e(p: &Problem<'_>) -> Result<Option<PartialPivLu<f64>>> {
 }
 
 /// Solves the continuous-time algebraic Riccati equation (see the module
-/// documentation) for its stabilizing solution.
+/// documentation) for its stabilizing solution, by [`CareMethod::Auto`]; see
+/// [`solve_continuous_are_with`].
+pub fn solve_continuous_are(p: &Problem<'_>, balanced: bool, par: Par) -> Result<AreSolution<f64>> {
+    solve_continuous_are_with(p, balanced, CareMethod::Auto, par).map(|(sol, _)| sol)
+}
+
+/// How [`solve_continuous_are_with`] computes the solution before the Newton
+/// refinement.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CareMethod {
+    /// The sign function from order [`CARE_SIGN_MIN_ORDER`] on, with the Schur
+    /// method as the fallback whenever it fails or its result does not pass the
+    /// checks; the Schur method below.
+    Auto,
+    /// Laub's Schur method on the Hamiltonian matrix (`continuous`).
+    Schur,
+    /// The matrix sign function of the Hamiltonian (`sign`), no fallback:
+    /// its failures are errors.
+    Sign,
+}
+
+/// Which path produced a CARE solution and what the sign iteration did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CarePath {
+    /// `"schur"` or `"sign"`.
+    pub method: &'static str,
+    /// Why the sign function was not accepted (`None` when it was accepted or
+    /// not tried).
+    pub fallback: Option<String>,
+    /// The sign iteration, when it ran to convergence.
+    pub sign: Option<SignReport>,
+}
+
+/// From this order on [`CareMethod::Auto`] tries the sign function (measured:
+/// see `benches/bench_care_sign.py`).
+pub const CARE_SIGN_MIN_ORDER: usize = 200;
+
+/// A refined sign-function solution is accepted by [`CareMethod::Auto`] only
+/// with a relative residual at most this: the level the Schur path with its
+/// Newton refinement reaches on the test suites (1e-16…1e-13, see the Python
+/// `_ARE_RESIDUAL_WARN` notes); above, the Schur path is run.
+pub const CARE_SIGN_RESIDUAL_MAX: f64 = 1e-13;
+
+/// [`solve_continuous_are`] with a choice of [`CareMethod`]; returns the
+/// solution and the [`CarePath`] taken.
 ///
 /// `balanced` enables the symplectic scaling. Errors: `InvalidInput` for shapes,
 /// non-finite data and a (numerically) singular `R` or `E`; `Singular` when no
@@ -224,24 +270,73 @@ fn factor_e(p: &Problem<'_>) -> Result<Option<PartialPivLu<f64>>> {
 /// imaginary axis, singular subspace basis) or the computed one is not
 /// stabilizing (see [`stability`]) or not a solution (relative residual above
 /// [`RESIDUAL_FAIL`] after refinement); `ReorderFailed` / `NoConvergence` from the
-/// Schur kernels.
-pub fn solve_continuous_are(p: &Problem<'_>, balanced: bool, par: Par) -> Result<AreSolution<f64>> {
+/// Schur kernels; with [`CareMethod::Sign`] also the sign iteration's failures
+/// (`Singular` for an ill-conditioned iterate or a non-graph subspace,
+/// `NoConvergence` for stagnation or the step limit) and `NoConvergence` when
+/// its refined residual is above [`CARE_SIGN_RESIDUAL_MAX`].
+pub fn solve_continuous_are_with(
+    p: &Problem<'_>,
+    balanced: bool,
+    method: CareMethod,
+    par: Par,
+) -> Result<(AreSolution<f64>, CarePath)> {
     let (n, _) = p.validate()?;
     let r_lu = factor_input(p.r, "r")?;
     let e_lu = factor_e(p)?;
+    let schur_path = |fallback: Option<String>| CarePath {
+        method: "schur",
+        fallback,
+        sign: None,
+    };
     if n == 0 {
-        return Ok(empty());
+        return Ok((empty(), schur_path(None)));
     }
-    let sub = continuous::schur_solution(p, balanced, par)?;
     let e_lu = e_lu.as_ref();
-    let (sol, res) = refine(
-        sub,
-        |x| Ok(newton::continuous_residual(p, &r_lu, x, par)),
-        |res| newton::continuous_step(&newton::closed_loop(p, e_lu, res, par), par),
-    )?;
-    let cl = newton::closed_loop(p, e_lu, &res, par);
-    require_solution(&sol, &cl, Time::Continuous, par)?;
-    Ok(sol)
+    let finish = |sub: Subspace| -> Result<AreSolution<f64>> {
+        let (sol, res) = refine(
+            sub,
+            |x| Ok(newton::continuous_residual(p, &r_lu, x, par)),
+            |res| newton::continuous_step(&newton::closed_loop(p, e_lu, res, par), par),
+        )?;
+        let cl = newton::closed_loop(p, e_lu, &res, par);
+        require_solution(&sol, &cl, Time::Continuous, par)?;
+        Ok(sol)
+    };
+    let try_sign = match method {
+        CareMethod::Schur => false,
+        CareMethod::Sign => true,
+        CareMethod::Auto => n >= CARE_SIGN_MIN_ORDER,
+    };
+    if try_sign {
+        let signed = sign::sign_solution(p, balanced, par).and_then(|(sub, report)| {
+            let sol = finish(sub)?;
+            if sol.residual.is_nan() || sol.residual > CARE_SIGN_RESIDUAL_MAX {
+                return Err(GramianError::NoConvergence(format!(
+                    "sign iteration (CARE): relative residual {:.1e} after refinement, above \
+                     the Schur path's level {CARE_SIGN_RESIDUAL_MAX:.0e}",
+                    sol.residual
+                )));
+            }
+            Ok((sol, report))
+        });
+        match (signed, method) {
+            (Ok((sol, report)), _) => {
+                let path = CarePath {
+                    method: "sign",
+                    fallback: None,
+                    sign: Some(report),
+                };
+                return Ok((sol, path));
+            }
+            (Err(err), CareMethod::Sign) => return Err(err),
+            (Err(err), _) => {
+                let sol = finish(continuous::schur_solution(p, balanced, par)?)?;
+                return Ok((sol, schur_path(Some(err.to_string()))));
+            }
+        }
+    }
+    let sol = finish(continuous::schur_solution(p, balanced, par)?)?;
+    Ok((sol, schur_path(None)))
 }
 
 /// Solves the discrete-time algebraic Riccati equation (see the module
