@@ -464,17 +464,19 @@ def _solve_are(kernels, a, b, q, r, e, s, balanced, continuous):
     return x
 
 
-def solve_continuous_are(a, b, q, r, e=None, s=None, balanced=True):
+def solve_continuous_are(a, b, q, r, e=None, s=None, balanced=True, method="auto"):
     """Solve the continuous-time algebraic Riccati equation (scipy.linalg compatible).
 
     ``Aᴴ X E + Eᴴ X A − (Eᴴ X B + S) R⁻¹ (Bᴴ X E + Sᴴ) + Q = 0`` for the
     stabilizing solution (``E = I`` and ``S = 0`` when omitted).
 
-    Laub's Schur method on the Hamiltonian matrix of the equation reduced to
-    ``E = I``, ``S = 0`` (explicit, condition-checked ``E⁻¹`` and ``R⁻¹``),
-    followed by Newton–Kleinman steps on the original equation (at least one,
-    each kept only when it lowers the residual). Complex equations are solved
-    through their real embedding.
+    The equation is reduced to ``E = I``, ``S = 0`` (explicit,
+    condition-checked ``E⁻¹`` and ``R⁻¹``) and solved on its Hamiltonian matrix
+    ``H`` by Laub's Schur method or by the matrix sign function of ``H``
+    (iterated on the symmetric ``J H`` with a Bunch–Kaufman inverse), followed by
+    Newton–Kleinman steps on the original equation (at least one, each kept
+    only when it lowers the residual). Complex equations are solved through
+    their real embedding, with ``method='auto'``.
 
     Parameters
     ----------
@@ -488,6 +490,16 @@ def solve_continuous_are(a, b, q, r, e=None, s=None, balanced=True):
     balanced : bool, optional
         Scale the Hamiltonian by ``diag(D, D⁻¹)`` (powers of two, structure
         preserving) before the eigenvalue computation (default True).
+    method : {'auto', 'schur', 'sign'}, optional
+        ``'schur'``: the Schur method. ``'sign'``: the sign function, no
+        fallback (its failures raise). ``'auto'`` (default): the sign function
+        from order 200 on, where it is faster,
+        and the Schur method below; the sign result is accepted only when its
+        iteration converged with well-conditioned iterates and the refined
+        relative residual is at most 1e-13 (the Schur path's level on the test
+        suites) and the closed loop is stable, else the Schur method is run, so
+        ``'auto'`` is never less accurate than ``'schur'``. Only real equations
+        take ``'schur'`` and ``'sign'``.
 
     Returns
     -------
@@ -508,6 +520,11 @@ def solve_continuous_are(a, b, q, r, e=None, s=None, balanced=True):
         accurately, and when the computed X is not stabilizing: the eigenvalues
         of the closed loop ``E⁻¹(A − B K)``, ``K = R⁻¹(Bᴴ X E + Sᴴ)``, are
         checked (real parts below ``−10 n ε ‖A − B K‖``, balanced), not assumed.
+        With ``method='sign'`` also when a sign iterate is ill-conditioned
+        (Hamiltonian eigenvalues close to the imaginary axis relative to ‖H‖).
+    ConvergenceError
+        With ``method='sign'``: the sign iteration stagnated or took more than
+        its step limit, or its refined residual is above 1e-13.
 
     Warns
     -----
@@ -517,8 +534,18 @@ def solve_continuous_are(a, b, q, r, e=None, s=None, balanced=True):
         is close to one without a stabilizing solution) or the relative residual
         of X is above √ε (see ``_ARE_RCOND_WARN`` in the source).
     """
-    kernels = (_core.solve_continuous_are_real, _core.solve_continuous_are_complex)
-    return _solve_are(kernels, a, b, q, r, e, s, balanced, continuous=True)
+    if method not in ("auto", "schur", "sign"):
+        raise ValueError(f"method must be 'auto', 'schur' or 'sign', not {method!r}")
+    arrays = _are_validate(a, b, q, r, e, s, True)
+    if _is_complex(*[x for x in arrays if x is not None]):
+        if method != "auto":
+            raise ValueError(f"method={method!r} applies to real equations only; use 'auto'")
+        kernels = (_core.solve_continuous_are_real, _core.solve_continuous_are_complex)
+        return _solve_are(kernels, a, b, q, r, e, s, balanced, continuous=True)
+    x, rcond, _res_schur, residual, *_path = _core.solve_continuous_are_method(
+        *arrays, bool(balanced), method)
+    _warn_if_are_unreliable(rcond, residual, "solve_continuous_are")
+    return x
 
 
 def solve_discrete_are(a, b, q, r, e=None, s=None, balanced=True):

@@ -3,8 +3,9 @@
 use crate::convert::{to_numpy, view};
 use crate::errors::run;
 use faer::c64;
-use gramian_core::linalg::riccati::{self, AreSolution, ComplexProblem, Problem};
+use gramian_core::linalg::riccati::{self, AreSolution, CareMethod, ComplexProblem, Problem};
 use numpy::{PyArray2, PyReadonlyArray2};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 type Arr<'py, T> = Bound<'py, PyArray2<T>>;
@@ -94,7 +95,75 @@ riccati_pair!(
     "Aᴴ X A − Eᴴ X E − (Aᴴ X B + S)(R + Bᴴ X B)⁻¹(Bᴴ X A + Sᴴ) + Q = 0: returns (X, rcond, residual_schur, residual, refined)."
 );
 
+/// `(X, rcond, residual_schur, residual, refined, method, fallback, sign_iterations)`:
+/// [`Out`] and the [`riccati::CarePath`] (`fallback` and `sign_iterations` None
+/// when they do not apply).
+type CareOut<'py> = (
+    Arr<'py, f64>,
+    f64,
+    f64,
+    f64,
+    bool,
+    &'static str,
+    Option<String>,
+    Option<usize>,
+);
+
+/// The real CARE with a choice of method (`'auto'`, `'schur'`, `'sign'`):
+/// `Aᵀ X E + Eᵀ X A − (Eᵀ X B + S) R⁻¹ (Bᵀ X E + Sᵀ) + Q = 0`; returns
+/// `(X, rcond, residual_schur, residual, refined, method, fallback, sign_iterations)`.
+#[pyfunction]
+#[pyo3(signature = (a, b, q, r, e, s, balanced, method))]
+#[allow(clippy::too_many_arguments)]
+fn solve_continuous_are_method<'py>(
+    py: Python<'py>,
+    a: PyReadonlyArray2<'py, f64>,
+    b: PyReadonlyArray2<'py, f64>,
+    q: PyReadonlyArray2<'py, f64>,
+    r: PyReadonlyArray2<'py, f64>,
+    e: Option<PyReadonlyArray2<'py, f64>>,
+    s: Option<PyReadonlyArray2<'py, f64>>,
+    balanced: bool,
+    method: &str,
+) -> PyResult<CareOut<'py>> {
+    let method = match method {
+        "auto" => CareMethod::Auto,
+        "schur" => CareMethod::Schur,
+        "sign" => CareMethod::Sign,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "method must be 'auto', 'schur' or 'sign', not {other:?}"
+            )))
+        }
+    };
+    let p = Problem {
+        a: view(&a, "a")?,
+        b: view(&b, "b")?,
+        q: view(&q, "q")?,
+        r: view(&r, "r")?,
+        e: e.as_ref().map(|e| view(e, "e")).transpose()?,
+        s: s.as_ref().map(|s| view(s, "s")).transpose()?,
+    };
+    let par = p.parallelism();
+    let (sol, path) = run(py, || {
+        riccati::solve_continuous_are_with(&p, balanced, method, par)
+    })?;
+    let (x, rcond, res_schur, res, refined) = output(py, sol);
+    let iterations = path.sign.map(|rep| rep.iterations);
+    Ok((
+        x,
+        rcond,
+        res_schur,
+        res,
+        refined,
+        path.method,
+        path.fallback,
+        iterations,
+    ))
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(solve_continuous_are_method, m)?)?;
     m.add_function(wrap_pyfunction!(solve_continuous_are_real, m)?)?;
     m.add_function(wrap_pyfunction!(solve_continuous_are_complex, m)?)?;
     m.add_function(wrap_pyfunction!(solve_discrete_are_real, m)?)?;

@@ -369,6 +369,23 @@ fn solution_from_sign(z: &Mat<f64>) -> Result<Mat<f64>> {
     Ok(x)
 }
 
+/// The reciprocal 2-norm condition number of `U₁` in the orthonormal basis
+/// `[U₁; U₂] = [I; X] (I + X²)^{-1/2}` of the subspace of the (scaled) `X`:
+/// `√(1 + min λᵢ²) / √(1 + max λᵢ²)` over the eigenvalues `λᵢ` of `X`. This is
+/// the quantity the Schur path reports as `rcond` (there estimated from the
+/// computed `U₁`), so the callers' warnings mean the same on both paths.
+fn basis_rcond(x: &Mat<f64>) -> Result<f64> {
+    let ev = x.self_adjoint_eigenvalues(faer::Side::Lower).map_err(|_| {
+        GramianError::NoConvergence(
+            "sign iteration (CARE): the eigenvalues of the computed X did not converge".into(),
+        )
+    })?;
+    let (lo, hi) = ev.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &l| {
+        (lo.min(l.abs()), hi.max(l.abs()))
+    });
+    Ok(((1.0 + lo * lo) / (1.0 + hi * hi)).sqrt())
+}
+
 /// Sign-function solution of the continuous equation (before refinement) and
 /// what the iteration did. Errors: those of the reduction (singular `R` or
 /// `E`), and the failures of the module documentation.
@@ -383,14 +400,10 @@ pub(crate) fn sign_solution(
     drop((a, g, q));
     let (z, report) = iterate(z0, par)?;
     let mut x = solution_from_sign(&z)?;
+    drop(z);
+    let rcond = basis_rcond(&x)?;
     unscale_solution(&d, &mut x);
-    Ok((
-        Subspace {
-            x,
-            rcond: report.rcond,
-        },
-        report,
-    ))
+    Ok((Subspace { x, rcond }, report))
 }
 
 #[cfg(test)]
