@@ -90,11 +90,16 @@ use faer::{Accum, Mat, MatRef, Par};
 /// iterate it produced is then within about `SWITCH²` = 1e-8 of the limit
 /// (quadratic convergence), and the Newton step of the driver takes over.
 pub(crate) const SWITCH: f64 = 1e-4;
-/// Largest number of steps.
-pub(crate) const MAX_ITER: usize = 40;
+/// Largest number of steps: the benchmark CARE takes 10 (n = 800); at 20 the
+/// iteration costs more than the Schur method (one step of order 2n = 1600 took
+/// 0.2 s single-threaded, the Schur solution 3.2 s).
+pub(crate) const MAX_ITER: usize = 20;
 /// Smallest accepted reciprocal 1-norm condition number of an iterate (and of
-/// the triangular factor of the least-squares matrix).
-pub(crate) const RCOND_MIN: f64 = 1.5e-8;
+/// the triangular factor of the least-squares matrix). Random benchmark CAREs
+/// (`riccati_problem`, n = 300, Q = I) reach 1e-8 in their first steps and
+/// still give residuals at the Schur path's level: the residual check after the
+/// refinement, not this bound, decides accuracy; this bound catches breakdown.
+pub(crate) const RCOND_MIN: f64 = 1e-11;
 /// Below this relative change the scaling is switched off.
 const SCALING_OFF: f64 = 1e-2;
 
@@ -564,10 +569,16 @@ mod tests {
         let Err(err) = solve_continuous_are_with(&p, true, CareMethod::Sign, Par::Seq) else {
             panic!("forced sign accepted eigenvalues at 1e-9 from the axis");
         };
-        assert!(matches!(err, GramianError::Singular(_)), "{err}");
+        assert!(
+            matches!(
+                err,
+                GramianError::Singular(_) | GramianError::NoConvergence(_)
+            ),
+            "{err}"
+        );
         let (sol, path) = solve_continuous_are_with(&p, true, CareMethod::Auto, Par::Seq).unwrap();
         assert_eq!(path.method, "schur");
-        assert!(path.fallback.unwrap().contains("ill-conditioned"));
+        assert!(path.fallback.unwrap().starts_with("sign iteration (CARE)"));
         assert!(sol.residual < 1e-12, "{}", sol.residual);
         // the uncontrollable block: Aᵀ X + X A + I = 0 there, X = I / (2δ)
         assert!(
