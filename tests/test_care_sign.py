@@ -129,24 +129,30 @@ def test_forced_sign_refuses_eigenvalues_near_the_axis_and_auto_falls_back():
     x_ref = sl.solve_continuous_are(a, b, q, r)
     # the uncontrollable block: Aᵀ X + X A + I = 0 there, X = I / (2δ)
     assert abs(x[0, 0] * 2e-9 - 1) < 1e-6
-    assert np.abs(x - x_ref).max() <= 1e-6 * np.abs(x_ref).max()
-    assert res <= 1e-12
+    # (scipy's X₁₁ is 9.2e6 here, 98 % off); the damped part agrees with scipy
+    assert np.abs(x[2:, 2:] - x_ref[2:, 2:]).max() <= 1e-6 * np.abs(x_ref[2:, 2:]).max()
+    assert res <= 1e-12 and residual(a, b, q, r, x) <= 1e-12
 
 
 def test_generalized_e_and_cross_term_s():
     rng = np.random.default_rng(11)
-    n, m = 220, 2
+    n, m = 220, 3
     a, b, q, r = riccati_problem(n, rng)
-    b = b[:, :m]
-    r = np.array([[2.0, 0.3], [0.3, 1.0]])
-    e = np.eye(n) + 0.1 * rng.standard_normal((n, n)) / np.sqrt(n)
+    r = np.array([[2.0, 0.3, 0.0], [0.3, 1.0, 0.1], [0.0, 0.1, 1.5]])
+    e = np.eye(n) + 0.02 * rng.standard_normal((n, n)) / np.sqrt(n)
     s = 0.01 * rng.standard_normal((n, m))
-    x_ref = sl.solve_continuous_are(a, b, q, r, e=e, s=s)
-    for method in ("sign", "auto", "schur"):
+    # scipy's X has relative residual 2.6e-2 on this equation, so the reference
+    # is the numpy residual and closed-loop spectrum of each solution
+    x_schur = None
+    for method in ("schur", "sign", "auto"):
         x, res, used, fallback, _ = path(a, b, q, r, e, s, method)
         assert used == ("schur" if method == "schur" else "sign"), fallback
-        assert np.abs(x - x_ref).max() <= 1e-9 * np.abs(x_ref).max()
-        assert residual(a, b, q, r, x, e, s) <= 1e-12
+        assert residual(a, b, q, r, x, e, s) <= 1e-13
+        k = np.linalg.solve(r, b.T @ x @ e + s.T)
+        assert np.linalg.eigvals(np.linalg.solve(e, a - b @ k)).real.max() < 0
+        x_schur = x if x_schur is None else x_schur
+        assert np.abs(x - x_schur).max() <= 1e-10 * np.abs(x_schur).max()
+    assert residual(a, b, q, r, sl.solve_continuous_are(a, b, q, r, e=e, s=s), e, s) > 1e-3
 
 
 def test_no_stabilizing_solution_forced_sign():
