@@ -663,6 +663,13 @@ impl Inverter {
     }
 }
 
+/// 1-norm (largest absolute column sum).
+pub(crate) fn norm1(a: MatRef<'_, f64>) -> f64 {
+    (0..a.ncols())
+        .map(|j| (0..a.nrows()).map(|i| a[(i, j)].abs()).sum::<f64>())
+        .fold(0.0, f64::max)
+}
+
 /// Column compression of `Z` (n×k): `Z = Q T`, `T = U Σ Vᵀ`, returns `Q U₁ Σ₁`
 /// with the singular values `σᵢ > tau σ₁` (n×0 for `Z = 0`).
 pub(crate) fn compress(z: Mat<f64>, tau: f64, par: Par) -> Result<Mat<f64>> {
