@@ -31,6 +31,7 @@ mod condition;
 mod continuous;
 mod discrete;
 mod doubling;
+mod extended;
 mod newton;
 mod scaling;
 mod stability;
@@ -265,18 +266,143 @@ pub fn solve_discrete_are(p: &Problem<'_>, balanced: bool, par: Par) -> Result<A
         require_solution(&sol, &cl, Time::Discrete, par)?;
         Ok(sol)
     };
+    let qz = || {
+        let sub = extended::qz_solution(p, balanced, par)?;
+        let sol = match newton_is_noise(p, e_lu, &sub, par) {
+            Some(sol) => {
+                let res = newton::discrete_residual(p, sol.x.as_ref(), par)?;
+                let cl = newton::closed_loop(p, e_lu, &res, par);
+                require_solution(&sol, &cl, Time::Discrete, par)?;
+                sol
+            }
+            None => finish(sub)?,
+        };
+        second_route(sol)
+    };
     match discrete_schur(p, balanced, false, par).and_then(finish) {
+        // An ill-conditioned Cayley solution (see `suspect`) is compared with the QZ
+        // solution of the extended pencil, which does not form `R⁻¹`, `E⁻¹` or the
+        // Cayley inverse: the QZ one is kept when it passes the same checks with a
+        // residual no larger than `QZ_RESIDUAL_SLACK` times the Cayley one's.
+        Ok(sol) if suspect(&sol) => Ok(match qz() {
+            Ok(alt) if prefer_qz(&alt, &sol) => alt,
+            _ => sol,
+        }),
         // The Schur method can refuse or miss a well-posed equation whose Cayley
-        // matrix is too non-normal (cheap control, see `doubling`): the other
-        // Cayley map and then the doubling iteration are tried, each kept only if
-        // it passes the same checks; else the first diagnosis stands.
-        Err(GramianError::Singular(msg)) => discrete_schur(p, balanced, true, par)
-            .and_then(finish)
-            .or_else(|_| doubling::doubling_solution(p, balanced, par).and_then(finish))
+        // matrix is too non-normal (cheap control, large gains): the QZ route,
+        // the other Cayley map and then the doubling iteration are tried, each kept
+        // only if it passes the same checks; else the first diagnosis stands.
+        Err(GramianError::Singular(msg)) => qz()
+            .or_else(|_| {
+                discrete_schur(p, balanced, true, par)
+                    .and_then(finish)
+                    .and_then(second_route)
+            })
+            .or_else(|_| {
+                doubling::doubling_solution(p, balanced, par)
+                    .and_then(finish)
+                    .and_then(second_route)
+            })
             .map_err(|_| GramianError::Singular(msg)),
         other => other,
     }
 }
+
+/// A solution from a second route (after the Cayley route refused or was
+/// suspect) is held to [`STALLED_RESIDUAL`] rather than [`RESIDUAL_FAIL`]: on a
+/// near-boundary pencil that the Cayley route refuses (campaign recipe
+/// `build_are(build_case(seed=322927, n=2, m=2, p=2, kind='near_axis',
+/// discrete=True, structure='uncontrollable', exp_b=3, exp_c=6, dtype='float32',
+/// order='F'), seed=47836, r_exp=0, use_e=True, use_s=True, discrete=True)`) the
+/// other Cayley map gave residual 7e-4, an exactly singular `R + BᵀXB` and a
+/// closed loop with an eigenvalue of modulus 1.03 by scipy's gain; scipy fails there
+/// too.
+fn second_route(sol: AreSolution<f64>) -> Result<AreSolution<f64>> {
+    if sol.residual > STALLED_RESIDUAL {
+        return Err(GramianError::Singular(format!(
+            "no stabilizing solution found: the fallback solution has relative residual {:.1e}",
+            sol.residual
+        )));
+    }
+    Ok(sol)
+}
+
+/// Below this reciprocal condition of `U₁` the Cayley solution of the DARE is
+/// compared with the QZ one ([`extended`]).
+const RCOND_SUSPECT: f64 = 1e-8;
+
+/// Above this factor of the Cayley solution's residual the QZ solution is not
+/// preferred (both are refined by the same Newton steps; the QZ one is the more
+/// accurate where `U₁` is ill conditioned, e.g. 1e-9 against 1e-4 relative error
+/// at cond X = 5e11, while its residual can be a few times larger).
+const QZ_RESIDUAL_SLACK: f64 = 10.0;
+
+/// Whether the Cayley solution `sol` is ill conditioned or its Newton steps
+/// stalled above [`CONVERGED`]: then the QZ route is tried as well.
+fn suspect(sol: &AreSolution<f64>) -> bool {
+    sol.rcond < RCOND_SUSPECT || sol.residual > CONVERGED
+}
+
+/// Whether the QZ solution `alt` replaces the suspect Cayley solution `sol` (both
+/// passed the checks): when its residual is at most [`QZ_RESIDUAL_SLACK`] times
+/// larger, or, when the Cayley refinement stalled above [`CONVERGED`], below
+/// [`STALLED_RESIDUAL`]. A stalled refinement means that the residual has reached
+/// the rounding of its own evaluation, where it no longer ranks solutions by
+/// accuracy: at cond X = 7e11 (recipe `seed=15474040` of
+/// `tests/test_riccati_qz.py`) the rounded exact solution has relative residual
+/// 1.5e-11, the refined Cayley solution 6.9e-11 at a relative error of 1.2e-4,
+/// the QZ solution 5e-8 at about 1e-6 (scipy's: 6.6e-9 at 3.1e-7).
+fn prefer_qz(alt: &AreSolution<f64>, sol: &AreSolution<f64>) -> bool {
+    alt.residual <= QZ_RESIDUAL_SLACK * sol.residual
+        || (sol.residual > CONVERGED && alt.residual <= STALLED_RESIDUAL)
+}
+
+/// See [`prefer_qz`]: two digits above `√ε`, six below [`RESIDUAL_FAIL`].
+const STALLED_RESIDUAL: f64 = 1e-6;
+
+/// Whether the Newton (Hewer) corrections of the QZ solution `sub` are noise: the
+/// second correction is not clearly smaller than the first (a genuine Newton
+/// sequence contracts quadratically; one driven by the rounding of the residual,
+/// amplified by a nearly singular Stein operator, does not). Then `sub` is
+/// returned unrefined (`Some`), else `None` (refine as the other routes). At
+/// cond X = 7e11 the first correction moved a solution 8.6e-8 off the exact one to
+/// 2.8e-5 off, while lowering the computed residual from 2e-9 to 6e-10.
+fn newton_is_noise(
+    p: &Problem<'_>,
+    e_lu: Option<&PartialPivLu<f64>>,
+    sub: &Subspace,
+    par: Par,
+) -> Option<AreSolution<f64>> {
+    let res0 = newton::discrete_residual(p, sub.x.as_ref(), par).ok()?;
+    // Far from a solution the corrections are far above the rounding of the
+    // residual (and may contract only linearly at first).
+    if res0.relative <= CONVERGED || res0.relative > NOISE_TEST_MAX {
+        return None;
+    }
+    let step0 = newton::discrete_step(&newton::closed_loop(p, e_lu, &res0, par), par).ok()?;
+    let x1 = &sub.x + &step0;
+    let res1 = newton::discrete_residual(p, x1.as_ref(), par).ok()?;
+    let step1 = newton::discrete_step(&newton::closed_loop(p, e_lu, &res1, par), par).ok()?;
+    let (d0, d1) = (step0.norm_l2(), step1.norm_l2());
+    if d1 <= NEWTON_CONTRACTION * d0 || !d1.is_finite() {
+        return None;
+    }
+    Some(AreSolution {
+        x: sub.x.clone(),
+        rcond: sub.rcond,
+        residual_schur: res0.relative,
+        residual: res0.relative,
+        refined: false,
+    })
+}
+
+/// Above this relative residual of the QZ solution its Newton corrections are
+/// not tested for noise ([`newton_is_noise`]).
+const NOISE_TEST_MAX: f64 = 1e-4;
+
+/// The contraction of the first two Newton corrections below which they count as
+/// genuine ([`newton_is_noise`]).
+const NEWTON_CONTRACTION: f64 = 0.1;
 
 /// Below this reciprocal condition number of `R` the discrete equation is
 /// solved in the shifted form of [`discrete_schur`].
