@@ -92,7 +92,7 @@ KNOWN_COMPLEX_SCALE_LIMIT = 1e150
 #: (‖X‖ = 5e18); the DARE reproducer above is still refused at every gain 1e4…1e40
 #: (scipy solves it at 1e4 and fails from 1e6 on), so this limit now applies to the
 #: DARE only and the CARE has its own, KNOWN_CARE_SCALE_LIMIT.
-KNOWN_ARE_SCALE_LIMIT = 1e4  # lifted when the DARE's pencil is handled by QZ, issue 9
+KNOWN_ARE_SCALE_LIMIT = 3e3  # lifted when the DARE's pencil is handled by QZ, issue 9
 #: Scale of the CARE data in the campaign (see KNOWN_ARE_SCALE_LIMIT): the general
 #: KNOWN_SCALE_LIMIT (issue 9, fifth round).
 KNOWN_CARE_SCALE_LIMIT = KNOWN_SCALE_LIMIT

@@ -7,8 +7,10 @@
 //! nonsingular. Method: reduction to the standard triple (`standard`),
 //! symplectic scaling (`scaling`), Laub's Schur method on the Hamiltonian matrix
 //! (`continuous`) or on a Cayley transform of the symplectic pencil (`discrete`),
-//! (with the structure-preserving doubling of `doubling` as the fallback of the
-//! discrete one), then Newton steps on the original equation (`newton`; at least one, each
+//! (with QZ on the extended (2n+m)-pencil of `extended`, the other Cayley map and
+//! the structure-preserving doubling of `doubling` as the fallbacks of the
+//! discrete one, and `extended` also as the check of an ill-conditioned Cayley
+//! solution; see [`solve_discrete_are`] for why QZ is not the primary route), then Newton steps on the original equation (`newton`; at least one, each
 //! kept only when it lowers the residual), then the checks that the result is
 //! a solution and is stabilizing (`stability`: closed-loop eigenvalues, not the
 //! selected ones). Complex (Hermitian) equations are solved through their real
@@ -23,6 +25,7 @@
 //! | --- | --- |
 //! | [`solve_continuous_are`] | `SB02MD` (`dico = 'C'`) + `SB02OD` generalization; `scipy.linalg.solve_continuous_are` |
 //! | [`solve_discrete_are`] | `SB02MD` (`dico = 'D'`, here without `A⁻¹`); `scipy.linalg.solve_discrete_are` |
+//! | discrete fallback and check (`extended`) | `SB02OD` (`dico = 'D'`); Van Dooren 1981; Arnold–Laub 1984 |
 //! | discrete fallback (`doubling`) | SDA, Chu–Fan–Lin–Wang 2004 |
 //! | refinement | Newton–Kleinman / Hewer step (`SG02CD`-style) |
 
@@ -249,6 +252,21 @@ pub fn solve_continuous_are(p: &Problem<'_>, balanced: bool, par: Par) -> Result
 /// documentation) for its stabilizing solution. Errors as
 /// [`solve_continuous_are`] (eigenvalues on or near the unit circle; `R` may be
 /// singular as long as `R + Bᵀ X B` is not).
+///
+/// Routes. The Cayley route ([`discrete`]) is primary because it is the fast one:
+/// the QZ kernel is unblocked and sequential, and the extended-pencil route
+/// ([`extended`]) costs about seven times the whole Cayley route at n = 300 (QZ of
+/// the 600×600 pencil 10 s against 1.5 s; the benchmark problem is solved by both
+/// to a relative residual of 3e-16) and about as much again at n ≤ 50. QZ is
+/// run (1) when the Cayley route is refused (large gains: the Cayley matrix has a
+/// norm of about `‖G‖ ‖Q‖`, so its eigenvalues near ±1 are off by O(1); the filter
+/// DARE of campaign recipe seed=277 at ‖B‖ ≈ ‖C‖ ≈ 3e3 is now solved to 1e-13) and
+/// (2) when the Cayley solution is suspect ([`suspect`]: `U₁` ill conditioned or
+/// the Newton steps stalled), where it is kept by [`prefer_qz`] (at cond X = 7e11
+/// the Cayley solution was 1.2e-4 off a high-precision solution, the QZ one is
+/// 2.5e-6 off, scipy's 3e-7). No answer is silently worse than before: the QZ
+/// solution passes the same residual and closed-loop checks, and replaces a
+/// Cayley solution only on a residual criterion.
 pub fn solve_discrete_are(p: &Problem<'_>, balanced: bool, par: Par) -> Result<AreSolution<f64>> {
     let (n, _) = p.validate()?;
     let e_lu = factor_e(p)?;
