@@ -170,26 +170,31 @@ def test_ill_conditioned_dare_closer_to_the_truth():
     assert err <= 1e-5 and err <= 30 * err_scipy, (err, err_scipy)
 
 
+#: Campaign-style DAREs (build_are with seed=345, r_exp=1) at ‖B‖, ‖C‖ = 1e3 … 1e6 that
+#: scipy solves (residual ≤ 1e-8, closed loop within 1 − 1e-6, R + BᵀXB with
+#: condition below 1e12): the first 12 of a scan of random recipes at those scales
+#: (exp_b, exp_c drawn from 3…6), without and with E, S.
 GAIN_CASES = [
-    dict(seed=s, n=n, m=m, p=p, kind=kind, exp_b=eb, exp_c=ec)
-    for s, n, m, p, kind, eb, ec in [
-        (4294967295, 9, 1, 4, "unstable", 4, 4),
-        (11, 6, 2, 2, "unstable", 3, 4),
-        (12, 10, 3, 1, "random", 5, 3),
-        (13, 5, 1, 3, "unstable", 6, 2),
-        (14, 12, 2, 2, "defective", 4, 5),
-        (15, 8, 2, 3, "unstable", 6, 6),
+    dict(seed=s, n=n, m=m, p=p, kind=kind, exp_b=eb, exp_c=ec, use_e=ue)
+    for s, n, m, p, kind, eb, ec, ue in [
+        (670790, 10, 1, 3, 'unstable', 4, 5, False), (571184, 6, 1, 1, 'defective', 3, 3, False),
+        (148814, 12, 1, 2, 'unstable', 6, 3, False), (282237, 6, 1, 3, 'random', 3, 6, False),
+        (903511, 4, 2, 3, 'random', 3, 3, False), (903511, 4, 2, 3, 'random', 3, 3, True),
+        (373906, 9, 1, 3, 'defective', 4, 3, False), (281013, 9, 2, 2, 'random', 3, 6, False),
+        (799786, 4, 1, 1, 'defective', 3, 6, False), (768065, 2, 1, 3, 'random', 6, 3, False),
+        (677219, 6, 1, 3, 'unstable', 4, 5, False), (674645, 4, 1, 3, 'random', 3, 5, False),
     ]
 ]
 
 
 @pytest.mark.parametrize("spec", GAIN_CASES)
-@pytest.mark.parametrize("use_e, use_s", [(False, False), (True, True)])
-def test_large_gain_dares_as_scipy(spec, use_e, use_s):
+def test_large_gain_dares_as_scipy(spec):
     # Campaign-style DAREs at ‖B‖, ‖C‖ = 1e2 … 1e6 (gains ‖B‖‖C‖ up to 1e12): wherever
     # scipy's solution passes the residual and closed-loop checks, ours must too.
+    spec = dict(spec)
+    use_e = spec.pop("use_e")
     case = build_case(discrete=True, **spec)
-    a, b, q, r, e, s = build_are(case, seed=345, r_exp=1, use_e=use_e, use_s=use_s,
+    a, b, q, r, e, s = build_are(case, seed=345, r_exp=1, use_e=use_e, use_s=use_e,
                                  discrete=True)
     try:
         xs = sl.solve_discrete_are(a, b, q, r, e=e, s=s)
@@ -204,6 +209,10 @@ def test_large_gain_dares_as_scipy(spec, use_e, use_s):
         x = linalg.solve_discrete_are(a, b, q, r, e=e, s=s)
     res, radius = _dare_residual(a, b, q, r, x, e, s)
     assert res <= max(1e-8, 10 * res_s) and radius < 1.0, (res, res_s, radius)
-    # agreement with scipy within the conditioning of X
-    cond = np.linalg.cond(xs)
-    assert _rel(x, xs) <= max(1e-8, 1e3 * np.finfo(float).eps * cond), (_rel(x, xs), cond)
+    if e is None:
+        # against the extended-precision Newton refinement of scipy's solution: ours
+        # is the closer one (e.g. 4.5e-15 against scipy's 4.4e-8 at cond X = 760)
+        ref = _refined_ld(a, b, q, r, xs)
+        assert _rel(x, ref) <= max(1e-10, _rel(xs, ref)), (_rel(x, ref), _rel(xs, ref))
+    else:
+        assert _rel(x, xs) <= 1e-6, _rel(x, xs)

@@ -226,3 +226,74 @@ pub(crate) fn qz_solution(p: &Problem<'_>, balanced: bool, par: Par) -> Result<S
     }
     Ok(Subspace { x, rcond })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scalar(v: f64) -> Mat<f64> {
+        Mat::from_fn(1, 1, |_, _| v)
+    }
+
+    /// n = m = 1 with `E` and `S`: multiplying the equation by `r + b² x` gives
+    /// `e² b² x² − β x − γ = 0`, `β = (a² − e²) r + q b² − 2 a b s`, `γ = q r − s²`.
+    #[test]
+    fn scalar_closed_form_with_e_and_s() {
+        for (a, b, q, r, e, s) in [
+            (2.0, 1.0, 3.0, 1.0, 0.7, 0.3),
+            (0.5, 3e3, 1e7, 1e-2, 1.3, -2.0),
+            (-1.5, 0.1, 2.0, 4.0, 1.0, 0.0),
+        ] {
+            let (am, bm, qm, rm, em, sm) = (
+                scalar(a),
+                scalar(b),
+                scalar(q),
+                scalar(r),
+                scalar(e),
+                scalar(s),
+            );
+            let p = Problem {
+                a: am.as_ref(),
+                b: bm.as_ref(),
+                q: qm.as_ref(),
+                r: rm.as_ref(),
+                e: Some(em.as_ref()),
+                s: Some(sm.as_ref()),
+            };
+            let beta = (a * a - e * e) * r + q * b * b - 2.0 * a * b * s;
+            let gamma = q * r - s * s;
+            let c2 = e * e * b * b;
+            let exact = (beta + (beta * beta + 4.0 * c2 * gamma).sqrt()) / (2.0 * c2);
+            for balanced in [false, true] {
+                let sub = qz_solution(&p, balanced, Par::Seq).unwrap();
+                let x = sub.x[(0, 0)];
+                assert!(
+                    (x - exact).abs() <= 1e-10 * exact,
+                    "{a} {b}: {x} vs {exact}"
+                );
+            }
+        }
+    }
+
+    /// No inputs (m = 0): the Stein equation `Aᵀ X A − X + Q = 0`, here diagonal.
+    #[test]
+    fn stein_equation_without_inputs() {
+        let a = Mat::<f64>::from_fn(2, 2, |i, j| if i == j { [0.5, -0.8][i] } else { 0.0 });
+        let q = Mat::<f64>::from_fn(2, 2, |i, j| if i == j { [3.0, 1.0][i] } else { 0.0 });
+        let (b, r) = (Mat::<f64>::zeros(2, 0), Mat::<f64>::zeros(0, 0));
+        let p = Problem {
+            a: a.as_ref(),
+            b: b.as_ref(),
+            q: q.as_ref(),
+            r: r.as_ref(),
+            e: None,
+            s: None,
+        };
+        let sub = qz_solution(&p, true, Par::Seq).unwrap();
+        for i in 0..2 {
+            let exact = q[(i, i)] / (1.0 - a[(i, i)] * a[(i, i)]);
+            assert!((sub.x[(i, i)] - exact).abs() <= 1e-13 * exact);
+        }
+        assert!(sub.x[(0, 1)].abs() <= 1e-14);
+    }
+}
