@@ -92,7 +92,20 @@ KNOWN_COMPLEX_SCALE_LIMIT = 1e150
 #: (‖X‖ = 5e18); the DARE reproducer above is still refused at every gain 1e4…1e40
 #: (scipy solves it at 1e4 and fails from 1e6 on), so this limit now applies to the
 #: DARE only and the CARE has its own, KNOWN_CARE_SCALE_LIMIT.
-KNOWN_ARE_SCALE_LIMIT = 3e3  # lifted when the DARE's pencil is handled by QZ, issue 9
+#: Sixth round (QZ on the extended pencil, riccati/extended.rs, as the fallback and the
+#: check of an ill-conditioned Cayley solution): the large-gain refusals are solved
+#: (the filter DARE of recipe seed=277 at ‖B‖ ≈ ‖C‖ ≈ 3e3 to 1e-13; the test_riccati
+#: campaign passes at 3e3 with 2000 examples). Raised to 3e3, not further: at 1e4 the
+#: campaign meets build_are(build_case(seed=0, n=3, m=3, p=1, kind='random',
+#: discrete=True, structure='unobservable', exp_b=4, exp_c=4), seed=4, r_exp=0,
+#: use_e=False, use_s=False, discrete=True), where our X agrees with scipy's to 3.6e-16
+#: but R + BᵀXB has condition 3e16, so the campaign's closed loop A − B K from
+#: np.linalg.solve is 2.67 from ours and 0.64 from scipy's (stabilization is not
+#: determined by X to working precision); at 1e6 near-circle pencils whose eigenvalue
+#: count (0.9963 against 1.0016) depends on rounding (seed=2, n=15, m=4, kind='on_axis',
+#: exp_b=6, time_exp=-6, seed=21671, r_exp=-3) are refused where scipy's LAPACK QZ
+#: happens to count right (tests/test_riccati_qz.py, issue 9).
+KNOWN_ARE_SCALE_LIMIT = 3e3  # the campaign's closed-loop check needs R + BᵀXB well conditioned
 #: Scale of the CARE data in the campaign (see KNOWN_ARE_SCALE_LIMIT): the general
 #: KNOWN_SCALE_LIMIT (issue 9, fifth round).
 KNOWN_CARE_SCALE_LIMIT = KNOWN_SCALE_LIMIT

@@ -735,13 +735,13 @@ def _scipy_lqg_ok(case):
 @campaign_settings()
 @given(st.data())
 def test_lqg_bt(data):
-    # The DARE's scale limit (KNOWN_ARE_SCALE_LIMIT, lifted with QZ on the extended
-    # pencil) applies to the discrete LQG equations, whose Q = BBᵀ / CᵀC square the
-    # gains: discrete draws keep the scales within its square root. Recipe
-    # build_case(seed=277, n=8, m=2, p=1, kind='unstable', discrete=True,
-    # structure='unobservable', exp_b=3, exp_c=3, time_exp=3, spread=3.02): the filter
-    # DARE of the equilibrated system (‖B‖ ≈ ‖C‖ ≈ 3e3) is refused, scipy solves it
-    # (fine without the state scaling, i.e. with ‖B‖ = 1.6e4, ‖C‖ = 930).
+    # The DARE's scale limit (KNOWN_ARE_SCALE_LIMIT) applies to the discrete LQG
+    # equations, whose Q = BBᵀ / CᵀC square the gains: discrete draws keep the scales
+    # within its square root. Recipe build_case(seed=277, n=8, m=2, p=1,
+    # kind='unstable', discrete=True, structure='unobservable', exp_b=3, exp_c=3,
+    # time_exp=3, spread=3.02): the filter DARE of the equilibrated system (‖B‖ ≈ ‖C‖ ≈
+    # 3e3) was refused by the Cayley route; the QZ route on the extended pencil solves
+    # it (test_riccati_qz.py). Passes at 2000 examples with the limit 3e3.
     discrete = data.draw(st.booleans())
     case = data.draw(systems(kinds=["random", "unstable", "defective"], min_io=1, max_n=20,
                              discrete=discrete,
