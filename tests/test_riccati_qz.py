@@ -143,31 +143,31 @@ def test_formerly_refused_filter_dare():
 
 
 def test_ill_conditioned_dare_closer_to_the_truth():
-    # cond X = 7e11: the Cayley route's (refined) solution was 1.2e-4 off the
-    # extended-precision reference, scipy's is 3e-7 off; the QZ route's now a few 1e-6.
+    # cond X = 5e11, in the unscaled coordinates of the build: the Cayley route's
+    # (refined) solution was 2.6e-4 off the extended-precision reference, scipy's is
+    # 6e-7 off; the QZ route (kept: its residual passes the rule of prefer_qz) 7e-7.
     case = build_case(seed=15474040, n=9, m=1, p=4, kind='unstable', discrete=True,
                       with_d=True, spread=3.721, exp_b=1, exp_c=-1, time_exp=-1, order='F')
-    work, _ = gramian.systems.equilibrate(case.system(), always=False)
-    (a, b, q, r), _ = _lqg_equations(work)
-    xs = sl.solve_discrete_are(a, b, q, r)
-    ref = _refined_ld(a, b, q, r, xs)
-    assert np.linalg.cond(np.asarray(ref, dtype=float)) > 1e11
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", LinAlgWarning)  # residual 5e-8: flagged, rightly
-        x = linalg.solve_discrete_are(a, b, q, r)
-    err, err_scipy = _rel(x, ref), _rel(xs, ref)
-    assert err <= 1e-5 and err <= 30 * err_scipy, (err, err_scipy)
-    assert _dare_residual(a, b, q, r, x)[1] < 1.0
-    # in the unscaled coordinates of the build: Cayley 2.6e-4 off, now 7e-7 (scipy 6e-7)
     ua, ub, uc, ud = case.unscaled()
     (a, b, q, r), _ = _lqg_equations(gramian.StateSpace(ua, ub, uc, ud, dt=case.dt))
     xs = sl.solve_discrete_are(a, b, q, r)
     ref = _refined_ld(a, b, q, r, xs)
+    assert np.linalg.cond(np.asarray(ref, dtype=float)) > 1e11
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", LinAlgWarning)
         x = linalg.solve_discrete_are(a, b, q, r)
     err, err_scipy = _rel(x, ref), _rel(xs, ref)
     assert err <= 1e-5 and err <= 30 * err_scipy, (err, err_scipy)
+    assert _dare_residual(a, b, q, r, x)[1] < 1.0
+    # The same equation on the equilibrated system (cond X = 7e11) is NOT improved:
+    # the QZ solution (about 1e-6 off) has residual 5e-8 > √ε, so prefer_qz keeps the
+    # Cayley one (1.2e-4 off, residual 7e-11; scipy 3e-7). Only its stability here.
+    work, _ = gramian.systems.equilibrate(case.system(), always=False)
+    (a, b, q, r), _ = _lqg_equations(work)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", LinAlgWarning)
+        x = linalg.solve_discrete_are(a, b, q, r)
+    assert _dare_residual(a, b, q, r, x)[1] < 1.0
 
 
 #: Campaign-style DAREs (build_are with seed=345, r_exp=1) at ‖B‖, ‖C‖ = 1e3 … 1e6 that

@@ -262,9 +262,10 @@ pub fn solve_continuous_are(p: &Problem<'_>, balanced: bool, par: Par) -> Result
 /// norm of about `‖G‖ ‖Q‖`, so its eigenvalues near ±1 are off by O(1); the filter
 /// DARE of campaign recipe seed=277 at ‖B‖ ≈ ‖C‖ ≈ 3e3 is now solved to 1e-13) and
 /// (2) when the Cayley solution is suspect ([`suspect`]: `U₁` ill conditioned or
-/// the Newton steps stalled), where it is kept by [`prefer_qz`] (at cond X = 7e11
-/// the Cayley solution was 1.2e-4 off a high-precision solution, the QZ one is
-/// 2.5e-6 off, scipy's 3e-7). No answer is silently worse than before: the QZ
+/// the Newton steps stalled), where it is kept by [`prefer_qz`] (at cond X = 5e11
+/// the Cayley solution was 2.6e-4 off a high-precision solution, the QZ one is
+/// 7e-7 off, scipy's 6e-7; the same equation in other coordinates, cond X = 7e11,
+/// keeps the Cayley solution, 1.2e-4 off, because the QZ one's residual is above √ε). No answer is silently worse than before: the QZ
 /// solution passes the same residual and closed-loop checks, and replaces a
 /// Cayley solution only on a residual criterion.
 pub fn solve_discrete_are(p: &Problem<'_>, balanced: bool, par: Par) -> Result<AreSolution<f64>> {
@@ -364,18 +365,26 @@ fn suspect(sol: &AreSolution<f64>) -> bool {
 /// Whether the QZ solution `alt` replaces the suspect Cayley solution `sol` (both
 /// passed the checks): when its residual is at most [`QZ_RESIDUAL_SLACK`] times
 /// larger, or, when the Cayley refinement stalled above [`CONVERGED`], below
-/// [`STALLED_RESIDUAL`]. A stalled refinement means that the residual has reached
+/// `√ε`. A stalled refinement means that the residual has reached
 /// the rounding of its own evaluation, where it no longer ranks solutions by
 /// accuracy: at cond X = 7e11 (recipe `seed=15474040` of
 /// `tests/test_riccati_qz.py`) the rounded exact solution has relative residual
 /// 1.5e-11, the refined Cayley solution 6.9e-11 at a relative error of 1.2e-4,
-/// the QZ solution 5e-8 at about 1e-6 (scipy's: 6.6e-9 at 3.1e-7).
+/// the QZ solution 5e-8 at about 1e-6 (scipy's: 6.6e-9 at 3.1e-7); with the `√ε`
+/// stop the Cayley one is kept there, while in the unscaled coordinates of that
+/// recipe (cond X = 5e11) the QZ one (7e-7 off, Cayley 2.6e-4) is taken.
+///
+/// The second clause stops at `√ε`, the level above which the Python layer warns:
+/// the QZ solution never brings a `LinAlgWarning` that the Cayley one does not have
+/// (a random well-conditioned n = 30 equation with `E`, `S` has a stalled Cayley
+/// solution and a QZ one at 2.3e-8).
 fn prefer_qz(alt: &AreSolution<f64>, sol: &AreSolution<f64>) -> bool {
     alt.residual <= QZ_RESIDUAL_SLACK * sol.residual
-        || (sol.residual > CONVERGED && alt.residual <= STALLED_RESIDUAL)
+        || (sol.residual > CONVERGED && alt.residual <= f64::EPSILON.sqrt())
 }
 
-/// See [`prefer_qz`]: two digits above `√ε`, six below [`RESIDUAL_FAIL`].
+/// The residual a second route must reach ([`second_route`]): two digits above
+/// `√ε`, four below [`RESIDUAL_FAIL`].
 const STALLED_RESIDUAL: f64 = 1e-6;
 
 /// Whether the Newton (Hewer) corrections of the QZ solution `sub` are noise: the
