@@ -241,7 +241,8 @@ mod tests {
     fn scalar_closed_form_with_e_and_s() {
         // (Before the driver's Newton steps; a large-gain case, b = 3e3, q = 1e7, is
         // only 1.3e-9 close here and is left to tests/test_riccati_qz.py.)
-        for (a, b, q, r, e, s) in [(2.0, 1.0, 3.0, 1.0, 0.7, 0.3)] {
+        {
+            let (a, b, q, r, e, s) = (2.0, 1.0, 3.0, 1.0, 0.7, 0.3);
             let (am, bm, qm, rm, em, sm) = (
                 scalar(a),
                 scalar(b),
