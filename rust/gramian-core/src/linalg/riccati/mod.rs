@@ -7,8 +7,10 @@
 //! nonsingular. Method: reduction to the standard triple (`standard`),
 //! symplectic scaling (`scaling`), Laub's Schur method on the Hamiltonian matrix
 //! (`continuous`) or on a Cayley transform of the symplectic pencil (`discrete`),
-//! (with the structure-preserving doubling of `doubling` as the fallback of the
-//! discrete one), then Newton steps on the original equation (`newton`; at least one, each
+//! (with QZ on the extended (2n+m)-pencil of `extended`, the other Cayley map and
+//! the structure-preserving doubling of `doubling` as the fallbacks of the
+//! discrete one, and `extended` also as the check of an ill-conditioned Cayley
+//! solution; see [`solve_discrete_are`] for why QZ is not the primary route), then Newton steps on the original equation (`newton`; at least one, each
 //! kept only when it lowers the residual), then the checks that the result is
 //! a solution and is stabilizing (`stability`: closed-loop eigenvalues, not the
 //! selected ones). Complex (Hermitian) equations are solved through their real
@@ -23,6 +25,7 @@
 //! | --- | --- |
 //! | [`solve_continuous_are`] | `SB02MD` (`dico = 'C'`) + `SB02OD` generalization; `scipy.linalg.solve_continuous_are` |
 //! | [`solve_discrete_are`] | `SB02MD` (`dico = 'D'`, here without `A⁻¹`); `scipy.linalg.solve_discrete_are` |
+//! | discrete fallback and check (`extended`) | `SB02OD` (`dico = 'D'`); Van Dooren 1981; Arnold–Laub 1984 |
 //! | discrete fallback (`doubling`) | SDA, Chu–Fan–Lin–Wang 2004 |
 //! | refinement | Newton–Kleinman / Hewer step (`SG02CD`-style) |
 
@@ -31,6 +34,7 @@ mod condition;
 mod continuous;
 mod discrete;
 mod doubling;
+mod extended;
 mod newton;
 mod scaling;
 mod sign;
@@ -343,6 +347,22 @@ pub fn solve_continuous_are_with(
 /// documentation) for its stabilizing solution. Errors as
 /// [`solve_continuous_are`] (eigenvalues on or near the unit circle; `R` may be
 /// singular as long as `R + Bᵀ X B` is not).
+///
+/// Routes. The Cayley route ([`discrete`]) is primary because it is the fast one:
+/// the QZ kernel is unblocked and sequential, and the extended-pencil route
+/// ([`extended`]) costs about seven times the whole Cayley route at n = 300 (QZ of
+/// the 600×600 pencil 10 s against 1.5 s; the benchmark problem is solved by both
+/// to a relative residual of 3e-16) and about as much again at n ≤ 50. QZ is
+/// run (1) when the Cayley route is refused (large gains: the Cayley matrix has a
+/// norm of about `‖G‖ ‖Q‖`, so its eigenvalues near ±1 are off by O(1); the filter
+/// DARE of campaign recipe seed=277 at ‖B‖ ≈ ‖C‖ ≈ 3e3 is now solved to 1e-13) and
+/// (2) when the Cayley solution is suspect ([`suspect`]: `U₁` ill conditioned or
+/// the Newton steps stalled), where it is kept by [`prefer_qz`] (at cond X = 5e11
+/// the Cayley solution was 2.6e-4 off a high-precision solution, the QZ one is
+/// 7e-7 off, scipy's 6e-7; the same equation in other coordinates, cond X = 7e11,
+/// keeps the Cayley solution, 1.2e-4 off, because the QZ one's residual is above √ε). No answer is silently worse than before: the QZ
+/// solution passes the same residual and closed-loop checks, and replaces a
+/// Cayley solution only on a residual criterion.
 pub fn solve_discrete_are(p: &Problem<'_>, balanced: bool, par: Par) -> Result<AreSolution<f64>> {
     let (n, _) = p.validate()?;
     let e_lu = factor_e(p)?;
@@ -360,18 +380,151 @@ pub fn solve_discrete_are(p: &Problem<'_>, balanced: bool, par: Par) -> Result<A
         require_solution(&sol, &cl, Time::Discrete, par)?;
         Ok(sol)
     };
+    let qz = || {
+        let sub = extended::qz_solution(p, balanced, par)?;
+        let sol = match newton_is_noise(p, e_lu, &sub, par) {
+            Some(sol) => {
+                let res = newton::discrete_residual(p, sol.x.as_ref(), par)?;
+                let cl = newton::closed_loop(p, e_lu, &res, par);
+                require_solution(&sol, &cl, Time::Discrete, par)?;
+                sol
+            }
+            None => finish(sub)?,
+        };
+        second_route(sol)
+    };
     match discrete_schur(p, balanced, false, par).and_then(finish) {
+        // An ill-conditioned Cayley solution (see `suspect`) is compared with the QZ
+        // solution of the extended pencil, which does not form `R⁻¹`, `E⁻¹` or the
+        // Cayley inverse: the QZ one is kept when it passes the same checks with a
+        // residual no larger than `QZ_RESIDUAL_SLACK` times the Cayley one's.
+        Ok(sol) if suspect(&sol) => Ok(match qz() {
+            Ok(alt) if prefer_qz(&alt, &sol) => alt,
+            _ => sol,
+        }),
         // The Schur method can refuse or miss a well-posed equation whose Cayley
-        // matrix is too non-normal (cheap control, see `doubling`): the other
-        // Cayley map and then the doubling iteration are tried, each kept only if
-        // it passes the same checks; else the first diagnosis stands.
-        Err(GramianError::Singular(msg)) => discrete_schur(p, balanced, true, par)
-            .and_then(finish)
-            .or_else(|_| doubling::doubling_solution(p, balanced, par).and_then(finish))
+        // matrix is too non-normal (cheap control, large gains): the QZ route,
+        // the other Cayley map and then the doubling iteration are tried, each kept
+        // only if it passes the same checks; else the first diagnosis stands.
+        Err(GramianError::Singular(msg)) => qz()
+            .or_else(|_| {
+                discrete_schur(p, balanced, true, par)
+                    .and_then(finish)
+                    .and_then(second_route)
+            })
+            .or_else(|_| {
+                doubling::doubling_solution(p, balanced, par)
+                    .and_then(finish)
+                    .and_then(second_route)
+            })
             .map_err(|_| GramianError::Singular(msg)),
         other => other,
     }
 }
+
+/// A solution from a second route (after the Cayley route refused or was
+/// suspect) is held to [`STALLED_RESIDUAL`] rather than [`RESIDUAL_FAIL`]: on a
+/// near-boundary pencil that the Cayley route refuses (campaign recipe
+/// `build_are(build_case(seed=322927, n=2, m=2, p=2, kind='near_axis',
+/// discrete=True, structure='uncontrollable', exp_b=3, exp_c=6, dtype='float32',
+/// order='F'), seed=47836, r_exp=0, use_e=True, use_s=True, discrete=True)`) the
+/// other Cayley map gave residual 7e-4, an exactly singular `R + BᵀXB` and a
+/// closed loop with an eigenvalue of modulus 1.03 by scipy's gain; scipy fails there
+/// too.
+fn second_route(sol: AreSolution<f64>) -> Result<AreSolution<f64>> {
+    if sol.residual > STALLED_RESIDUAL {
+        return Err(GramianError::Singular(format!(
+            "no stabilizing solution found: the fallback solution has relative residual {:.1e}",
+            sol.residual
+        )));
+    }
+    Ok(sol)
+}
+
+/// Below this reciprocal condition of `U₁` the Cayley solution of the DARE is
+/// compared with the QZ one ([`extended`]).
+const RCOND_SUSPECT: f64 = 1e-8;
+
+/// Above this factor of the Cayley solution's residual the QZ solution is not
+/// preferred (both are refined by the same Newton steps; the QZ one is the more
+/// accurate where `U₁` is ill conditioned, e.g. 1e-9 against 1e-4 relative error
+/// at cond X = 5e11, while its residual can be a few times larger).
+const QZ_RESIDUAL_SLACK: f64 = 10.0;
+
+/// Whether the Cayley solution `sol` is ill conditioned or its Newton steps
+/// stalled above [`CONVERGED`]: then the QZ route is tried as well.
+fn suspect(sol: &AreSolution<f64>) -> bool {
+    sol.rcond < RCOND_SUSPECT || sol.residual > CONVERGED
+}
+
+/// Whether the QZ solution `alt` replaces the suspect Cayley solution `sol` (both
+/// passed the checks): when its residual is at most [`QZ_RESIDUAL_SLACK`] times
+/// larger, or, when the Cayley refinement stalled above [`CONVERGED`], below
+/// `√ε`. A stalled refinement means that the residual has reached
+/// the rounding of its own evaluation, where it no longer ranks solutions by
+/// accuracy: at cond X = 7e11 (recipe `seed=15474040` of
+/// `tests/test_riccati_qz.py`) the rounded exact solution has relative residual
+/// 1.5e-11, the refined Cayley solution 6.9e-11 at a relative error of 1.2e-4,
+/// the QZ solution 5e-8 at about 1e-6 (scipy's: 6.6e-9 at 3.1e-7); with the `√ε`
+/// stop the Cayley one is kept there, while in the unscaled coordinates of that
+/// recipe (cond X = 5e11) the QZ one (7e-7 off, Cayley 2.6e-4) is taken.
+///
+/// The second clause stops at `√ε`, the level above which the Python layer warns:
+/// the QZ solution never brings a `LinAlgWarning` that the Cayley one does not have
+/// (a random well-conditioned n = 30 equation with `E`, `S` has a stalled Cayley
+/// solution and a QZ one at 2.3e-8).
+fn prefer_qz(alt: &AreSolution<f64>, sol: &AreSolution<f64>) -> bool {
+    alt.residual <= QZ_RESIDUAL_SLACK * sol.residual
+        || (sol.residual > CONVERGED && alt.residual <= f64::EPSILON.sqrt())
+}
+
+/// The residual a second route must reach ([`second_route`]): two digits above
+/// `√ε`, four below [`RESIDUAL_FAIL`].
+const STALLED_RESIDUAL: f64 = 1e-6;
+
+/// Whether the Newton (Hewer) corrections of the QZ solution `sub` are noise: the
+/// second correction is not clearly smaller than the first (a genuine Newton
+/// sequence contracts quadratically; one driven by the rounding of the residual,
+/// amplified by a nearly singular Stein operator, does not). Then `sub` is
+/// returned unrefined (`Some`), else `None` (refine as the other routes). At
+/// cond X = 7e11 the first correction moved a solution 8.6e-8 off the exact one to
+/// 2.8e-5 off, while lowering the computed residual from 2e-9 to 6e-10.
+fn newton_is_noise(
+    p: &Problem<'_>,
+    e_lu: Option<&PartialPivLu<f64>>,
+    sub: &Subspace,
+    par: Par,
+) -> Option<AreSolution<f64>> {
+    let res0 = newton::discrete_residual(p, sub.x.as_ref(), par).ok()?;
+    // Far from a solution the corrections are far above the rounding of the
+    // residual (and may contract only linearly at first).
+    if res0.relative <= CONVERGED || res0.relative > NOISE_TEST_MAX {
+        return None;
+    }
+    let step0 = newton::discrete_step(&newton::closed_loop(p, e_lu, &res0, par), par).ok()?;
+    let x1 = &sub.x + &step0;
+    let res1 = newton::discrete_residual(p, x1.as_ref(), par).ok()?;
+    let step1 = newton::discrete_step(&newton::closed_loop(p, e_lu, &res1, par), par).ok()?;
+    let (d0, d1) = (step0.norm_l2(), step1.norm_l2());
+    if d1 <= NEWTON_CONTRACTION * d0 || !d1.is_finite() {
+        return None;
+    }
+    Some(AreSolution {
+        x: sub.x.clone(),
+        rcond: sub.rcond,
+        residual_schur: res0.relative,
+        residual: res0.relative,
+        refined: false,
+    })
+}
+
+/// Above this relative residual of the QZ solution its Newton corrections are
+/// not tested for noise ([`newton_is_noise`]).
+const NOISE_TEST_MAX: f64 = 1e-4;
+
+/// The contraction of the first two Newton corrections below which they count as
+/// genuine ([`newton_is_noise`]).
+const NEWTON_CONTRACTION: f64 = 0.1;
 
 /// Below this reciprocal condition number of `R` the discrete equation is
 /// solved in the shifted form of [`discrete_schur`].
