@@ -249,12 +249,19 @@ def flexible(n, zeta=1e-6):
     return scipy.linalg.block_diag(*[[[-zeta * x, x], [-x, -zeta * x]] for x in w])
 
 
+def rotated(rng, a):
+    """`a` in a random orthogonal basis (a full matrix with the same spectrum)."""
+    q = np.linalg.qr(rng.standard_normal(a.shape))[0]
+    return q @ a @ q.T
+
+
 FALLBACKS = {
     # name: (A, ports, words of the reason, exception of solver='sign')
     "near_axis": (lambda rng: near_axis(rng, N_AUTO, -1e-9), 2,
                   ("did not converge", "imaginary axis"), ConvergenceError),
-    "jordan": (lambda rng: jordan(rng, N_AUTO), 2, ("ill-conditioned",), SingularEquationError),
-    "flexible": (lambda rng: flexible(N_AUTO), 2, ("rank",), ConvergenceError),
+    "jordan": (lambda rng: rotated(rng, jordan(rng, N_AUTO)), 2, ("ill-conditioned",), SingularEquationError),
+    # rotated to a full matrix: in modal form A decouples and 'auto' does not try
+    "flexible": (lambda rng: rotated(rng, flexible(N_AUTO)), 2, ("rank",), ConvergenceError),
     "high_rank": (lambda rng: stable_matrix(rng, N_AUTO), 60, ("rank",), ConvergenceError),
 }
 
@@ -359,3 +366,18 @@ def test_small_systems_forced_sign_agree_with_schur():
     sign = gramian.hsv((a, b, c), solver="sign")
     ref = ab09ad_hsv(a, b, c)
     assert hsv_gap(sign, ref) <= 1e-8
+
+
+def test_auto_keeps_the_schur_path_for_a_modal_form():
+    # The flexible structure in modal form (2×2 blocks, as iss1R): its Schur form is
+    # cheap, so 'auto' does not attempt the sign iteration; forced 'sign' still runs.
+    rng = np.random.default_rng(11)
+    a = flexible(N_AUTO)
+    b, c = rng.standard_normal((N_AUTO, 2)), rng.standard_normal((2, N_AUTO))
+    auto = gramian.balanced_truncation((a, b, c), 4)
+    assert auto.info["gramian_method"] == "schur" and "sign_iterations" not in auto.info
+    assert "decouples into diagonal blocks of order at most 2" in auto.info["gramian_fallback"]
+    schur = gramian.balanced_truncation((a, b, c), 4, solver="schur")
+    np.testing.assert_array_equal(auto.hsv, schur.hsv)
+    with pytest.raises(ConvergenceError, match="rank"):
+        gramian.balanced_truncation((a, b, c), 4, solver="sign")
