@@ -365,7 +365,7 @@ pub fn gramian_factors_sign(
             failure = Some(SignFailure::IllConditioned { step, rcond: 0.0 });
             break;
         }
-        let (inv_norm1, inv_fro) = norm1_and_frobenius(&inv);
+        let (inv_norm1, inv_fro) = norm1_and_frobenius(inv.as_ref());
         let rcond = if inv_fro.is_finite() {
             1.0 / (norms.norm1 * inv_norm1)
         } else {
@@ -598,11 +598,11 @@ fn update(a: &mut Mat<f64>, inv: &Mat<f64>, c: f64) -> f64 {
 }
 
 /// `(‖A‖₁, ‖A‖_F)` in one pass.
-fn norm1_and_frobenius(a: &Mat<f64>) -> (f64, f64) {
+fn norm1_and_frobenius(a: MatRef<'_, f64>) -> (f64, f64) {
     let (mut norm1, mut sq) = (0.0f64, 0.0f64);
-    for j in 0..a.ncols() {
+    for col in a.col_iter() {
         let (mut abs, mut s2) = (0.0, 0.0);
-        for &x in a.col_as_slice(j) {
+        for &x in col.iter() {
             abs += x.abs();
             s2 += x * x;
         }
@@ -665,9 +665,7 @@ impl Inverter {
 
 /// 1-norm (largest absolute column sum).
 pub(crate) fn norm1(a: MatRef<'_, f64>) -> f64 {
-    (0..a.ncols())
-        .map(|j| (0..a.nrows()).map(|i| a[(i, j)].abs()).sum::<f64>())
-        .fold(0.0, f64::max)
+    norm1_and_frobenius(a).0
 }
 
 /// Column compression of `Z` (n×k): `Z = Q T`, `T = U Σ Vᵀ`, returns `Q U₁ Σ₁`
