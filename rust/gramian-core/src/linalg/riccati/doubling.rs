@@ -122,14 +122,7 @@ mod tests {
             (-1.5, 0.1, 2.0, 4.0),
         ] {
             let (am, bm, qm, rm) = (scalar(a), scalar(b), scalar(q), scalar(r));
-            let p = Problem {
-                a: am.as_ref(),
-                b: bm.as_ref(),
-                q: qm.as_ref(),
-                r: rm.as_ref(),
-                e: None,
-                s: None,
-            };
+            let p = Problem::standard(am.as_ref(), bm.as_ref(), qm.as_ref(), rm.as_ref());
             let g = b * b / r;
             let c = a * a - 1.0 + q * g;
             let exact = (c + (c * c + 4.0 * g * q).sqrt()) / (2.0 * g);

@@ -280,14 +280,7 @@ mod tests {
         let a = Mat::<f64>::from_fn(2, 2, |i, j| if i == j { [0.5, -0.8][i] } else { 0.0 });
         let q = Mat::<f64>::from_fn(2, 2, |i, j| if i == j { [3.0, 1.0][i] } else { 0.0 });
         let (b, r) = (Mat::<f64>::zeros(2, 0), Mat::<f64>::zeros(0, 0));
-        let p = Problem {
-            a: a.as_ref(),
-            b: b.as_ref(),
-            q: q.as_ref(),
-            r: r.as_ref(),
-            e: None,
-            s: None,
-        };
+        let p = Problem::standard(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref());
         let sub = qz_solution(&p, true, Par::Seq).unwrap();
         for i in 0..2 {
             let exact = q[(i, i)] / (1.0 - a[(i, i)] * a[(i, i)]);

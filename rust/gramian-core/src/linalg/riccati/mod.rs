@@ -89,7 +89,24 @@ pub struct AreSolution<T> {
     pub refined: bool,
 }
 
-impl Problem<'_> {
+impl<'a> Problem<'a> {
+    /// The standard equation: `E = I`, `S = 0`.
+    pub fn standard(
+        a: MatRef<'a, f64>,
+        b: MatRef<'a, f64>,
+        q: MatRef<'a, f64>,
+        r: MatRef<'a, f64>,
+    ) -> Self {
+        Self {
+            a,
+            b,
+            q,
+            r,
+            e: None,
+            s: None,
+        }
+    }
+
     /// The default parallelism for this problem: the one of
     /// [`threads::parallelism`] for the 2n×2n Hamiltonian (or Cayley-transformed
     /// symplectic) matrix whose Schur form is most of the work.
@@ -587,14 +604,7 @@ mod tests {
         q: &'a Mat<f64>,
         r: &'a Mat<f64>,
     ) -> Problem<'a> {
-        Problem {
-            a: a.as_ref(),
-            b: b.as_ref(),
-            q: q.as_ref(),
-            r: r.as_ref(),
-            e: None,
-            s: None,
-        }
+        Problem::standard(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref())
     }
 
     fn scalar(v: f64) -> Mat<f64> {

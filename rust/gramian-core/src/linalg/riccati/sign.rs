@@ -453,14 +453,7 @@ mod tests {
         let (a, b, q, r) = (-0.5, 2.0, 3.0, 0.25);
         let one = |v: f64| Mat::<f64>::from_fn(1, 1, |_, _| v);
         let (am, bm, qm, rm) = (one(a), one(b), one(q), one(r));
-        let p = Problem {
-            a: am.as_ref(),
-            b: bm.as_ref(),
-            q: qm.as_ref(),
-            r: rm.as_ref(),
-            e: None,
-            s: None,
-        };
+        let p = Problem::standard(am.as_ref(), bm.as_ref(), qm.as_ref(), rm.as_ref());
         let (sub, report) = sign_solution(&p, true, Par::Seq).unwrap();
         let expected = r * (a + (a * a + b * b * q / r).sqrt()) / (b * b);
         assert!(
@@ -479,14 +472,7 @@ mod tests {
         let c = random(2, n, 13);
         let q = c.transpose() * &c + Mat::<f64>::identity(n, n) * faer::Scale(0.01);
         let r = Mat::<f64>::identity(2, 2);
-        let p = Problem {
-            a: a.as_ref(),
-            b: b.as_ref(),
-            q: q.as_ref(),
-            r: r.as_ref(),
-            e: None,
-            s: None,
-        };
+        let p = Problem::standard(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref());
         let (sub, report) = sign_solution(&p, true, Par::Seq).unwrap();
         let x = &sub.x;
         let res = a.transpose() * x + x * &a - x * &b * b.transpose() * x + &q;
@@ -505,14 +491,7 @@ mod tests {
         let b = Mat::<f64>::from_fn(2, 1, |i, _| [1e-6, 0.0][i]);
         let q = Mat::<f64>::identity(2, 2);
         let r = Mat::<f64>::identity(1, 1);
-        let p = Problem {
-            a: a.as_ref(),
-            b: b.as_ref(),
-            q: q.as_ref(),
-            r: r.as_ref(),
-            e: None,
-            s: None,
-        };
+        let p = Problem::standard(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref());
         let Err(err) = sign_solution(&p, true, Par::Seq) else {
             panic!("the sign iteration accepted eigenvalues at 1e-10 from the axis");
         };
@@ -558,14 +537,7 @@ mod tests {
     fn driver_falls_back_to_schur_near_the_axis() {
         use super::super::{solve_continuous_are_with, CareMethod};
         let (a, b, q, r) = near_axis_problem(1e-9);
-        let p = Problem {
-            a: a.as_ref(),
-            b: b.as_ref(),
-            q: q.as_ref(),
-            r: r.as_ref(),
-            e: None,
-            s: None,
-        };
+        let p = Problem::standard(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref());
         let Err(err) = solve_continuous_are_with(&p, true, CareMethod::Sign, Par::Seq) else {
             panic!("forced sign accepted eigenvalues at 1e-9 from the axis");
         };
@@ -588,14 +560,7 @@ mod tests {
         );
         // well away from the axis the sign path runs and agrees with Schur
         let (a, b, q, r) = near_axis_problem(0.5);
-        let p = Problem {
-            a: a.as_ref(),
-            b: b.as_ref(),
-            q: q.as_ref(),
-            r: r.as_ref(),
-            e: None,
-            s: None,
-        };
+        let p = Problem::standard(a.as_ref(), b.as_ref(), q.as_ref(), r.as_ref());
         let (sign, path) = solve_continuous_are_with(&p, true, CareMethod::Auto, Par::Seq).unwrap();
         assert_eq!(path.method, "sign", "{path:?}");
         assert!(path.sign.unwrap().iterations > 0);
