@@ -1,10 +1,11 @@
 //! `Balancer` Python class: balancing data of one stable system, reused for any order.
 
-use crate::convert::{parallelism, to_numpy, view};
+use crate::convert::{abcd_view, gramian_solver, parallelism, to_numpy, view};
 use crate::errors::run;
 use gramian_core::mor::balance::{self, Projection, Reduced};
 use gramian_core::mor::hankel;
-use gramian_core::mor::route::{GramianSolver, SIGN_MIN_ORDER, SMITH_MIN_ORDER};
+use gramian_core::mor::route::{SIGN_MIN_ORDER, SMITH_MIN_ORDER};
+use gramian_core::systems::interconnect::System;
 use numpy::{PyArray2, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -52,22 +53,13 @@ impl PyBalancer {
         discrete: bool,
         solver: &str,
     ) -> PyResult<Self> {
-        let (av, bv, cv, dv) = (
-            view(&a, "A")?,
-            view(&b, "B")?,
-            view(&c, "C")?,
-            view(&d, "D")?,
-        );
-        let solver = match solver {
-            "auto" => GramianSolver::Auto,
-            "schur" => GramianSolver::Schur,
-            "sign" => GramianSolver::Sign,
-            _ => {
-                return Err(PyValueError::new_err(format!(
-                    "solver must be 'auto', 'schur' or 'sign', got {solver:?}"
-                )))
-            }
-        };
+        let System {
+            a: av,
+            b: bv,
+            c: cv,
+            d: dv,
+        } = abcd_view(&a, &b, &c, &d)?;
+        let solver = gramian_solver(solver)?;
         let inner = run(py, || {
             balance::Balancer::with_solver(
                 av,
@@ -123,12 +115,12 @@ impl PyBalancer {
         p: PyReadonlyArray2<'_, f64>,
         q: PyReadonlyArray2<'_, f64>,
     ) -> PyResult<Self> {
-        let (av, bv, cv, dv) = (
-            view(&a, "A")?,
-            view(&b, "B")?,
-            view(&c, "C")?,
-            view(&d, "D")?,
-        );
+        let System {
+            a: av,
+            b: bv,
+            c: cv,
+            d: dv,
+        } = abcd_view(&a, &b, &c, &d)?;
         let (pv, qv) = (view(&p, "P")?, view(&q, "Q")?);
         let inner = run(py, || {
             balance::Balancer::from_gramians(

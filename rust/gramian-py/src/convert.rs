@@ -1,6 +1,7 @@
 //! numpy ⇄ faer conversion: zero-copy views of input arrays, owned C-ordered outputs.
 
 use faer::{Mat, MatRef};
+use gramian_core::mor::route::GramianSolver;
 use gramian_core::systems::interconnect::System;
 use numpy::ndarray::Array2;
 use numpy::{
@@ -68,4 +69,31 @@ pub(crate) fn system_view<'a>(s: &'a SystemPy<'_>, name: &str) -> PyResult<Syste
         c: view(&s.2, &label("C"))?,
         d: view(&s.3, &label("D"))?,
     })
+}
+
+/// Zero-copy views of a system passed as four arrays `A, B, C, D` (unchecked shapes).
+pub(crate) fn abcd_view<'a>(
+    a: &'a PyReadonlyArray2<'_, f64>,
+    b: &'a PyReadonlyArray2<'_, f64>,
+    c: &'a PyReadonlyArray2<'_, f64>,
+    d: &'a PyReadonlyArray2<'_, f64>,
+) -> PyResult<System<'a>> {
+    Ok(System {
+        a: view(a, "A")?,
+        b: view(b, "B")?,
+        c: view(c, "C")?,
+        d: view(d, "D")?,
+    })
+}
+
+/// The Gramian route named by Python's `solver` keyword (`'auto'`, `'schur'`, `'sign'`).
+pub(crate) fn gramian_solver(name: &str) -> PyResult<GramianSolver> {
+    match name {
+        "auto" => Ok(GramianSolver::Auto),
+        "schur" => Ok(GramianSolver::Schur),
+        "sign" => Ok(GramianSolver::Sign),
+        _ => Err(PyValueError::new_err(format!(
+            "solver must be 'auto', 'schur' or 'sign', got {name:?}"
+        ))),
+    }
 }

@@ -22,6 +22,21 @@ fn output<'py, T: numpy::Element + Copy>(py: Python<'py>, s: AreSolution<T>) -> 
     )
 }
 
+/// The equation's data viewed from the numpy arguments (`e`, `s` optional),
+/// as the real [`Problem`] or the [`ComplexProblem`].
+macro_rules! problem {
+    ($kind:ident, $a:ident, $b:ident, $q:ident, $r:ident, $e:ident, $s:ident) => {
+        $kind {
+            a: view(&$a, "a")?,
+            b: view(&$b, "b")?,
+            q: view(&$q, "q")?,
+            r: view(&$r, "r")?,
+            e: $e.as_ref().map(|e| view(e, "e")).transpose()?,
+            s: $s.as_ref().map(|s| view(s, "s")).transpose()?,
+        }
+    };
+}
+
 /// Defines the real and complex wrappers of one equation.
 macro_rules! riccati_pair {
     ($real:ident, $complex:ident, $kreal:path, $kcomplex:path, $doc:literal) => {
@@ -39,14 +54,7 @@ macro_rules! riccati_pair {
             s: Option<PyReadonlyArray2<'py, f64>>,
             balanced: bool,
         ) -> PyResult<Out<'py, f64>> {
-            let p = Problem {
-                a: view(&a, "a")?,
-                b: view(&b, "b")?,
-                q: view(&q, "q")?,
-                r: view(&r, "r")?,
-                e: e.as_ref().map(|e| view(e, "e")).transpose()?,
-                s: s.as_ref().map(|s| view(s, "s")).transpose()?,
-            };
+            let p = problem!(Problem, a, b, q, r, e, s);
             let par = p.parallelism();
             let sol = run(py, || $kreal(&p, balanced, par))?;
             Ok(output(py, sol))
@@ -65,14 +73,7 @@ macro_rules! riccati_pair {
             s: Option<PyReadonlyArray2<'py, c64>>,
             balanced: bool,
         ) -> PyResult<Out<'py, c64>> {
-            let p = ComplexProblem {
-                a: view(&a, "a")?,
-                b: view(&b, "b")?,
-                q: view(&q, "q")?,
-                r: view(&r, "r")?,
-                e: e.as_ref().map(|e| view(e, "e")).transpose()?,
-                s: s.as_ref().map(|s| view(s, "s")).transpose()?,
-            };
+            let p = problem!(ComplexProblem, a, b, q, r, e, s);
             let par = p.parallelism();
             let sol = run(py, || $kcomplex(&p, balanced, par))?;
             Ok(output(py, sol))
@@ -136,14 +137,7 @@ fn solve_continuous_are_method<'py>(
             )))
         }
     };
-    let p = Problem {
-        a: view(&a, "a")?,
-        b: view(&b, "b")?,
-        q: view(&q, "q")?,
-        r: view(&r, "r")?,
-        e: e.as_ref().map(|e| view(e, "e")).transpose()?,
-        s: s.as_ref().map(|s| view(s, "s")).transpose()?,
-    };
+    let p = problem!(Problem, a, b, q, r, e, s);
     let par = p.parallelism();
     let (sol, path) = run(py, || {
         riccati::solve_continuous_are_with(&p, balanced, method, par)

@@ -1,11 +1,12 @@
 //! `#[pyfunction]` wrappers of the system-level kernels (frequency response,
 //! norms, equilibration).
 
-use crate::convert::{parallelism, to_numpy, view};
+use crate::convert::{abcd_view, parallelism, to_numpy, view};
 use crate::errors::run;
 use faer::c64;
 use gramian_core::mor::minimal;
 use gramian_core::systems::equilibrate::Scope;
+use gramian_core::systems::interconnect::System;
 use gramian_core::systems::norms::Spectrum;
 use gramian_core::systems::{equilibrate, frequency};
 use numpy::ndarray::Array3;
@@ -32,12 +33,12 @@ fn transfer_values<'py>(
     d: PyReadonlyArray2<'py, f64>,
     s: PyReadonlyArray1<'py, c64>,
 ) -> PyResult<Bound<'py, PyArray3<c64>>> {
-    let (av, bv, cv, dv) = (
-        view(&a, "A")?,
-        view(&b, "B")?,
-        view(&c, "C")?,
-        view(&d, "D")?,
-    );
+    let System {
+        a: av,
+        b: bv,
+        c: cv,
+        d: dv,
+    } = abcd_view(&a, &b, &c, &d)?;
     let points = s
         .as_slice()
         .map_err(|_| PyValueError::new_err("s must be a contiguous 1-D complex array"))?

@@ -1,10 +1,12 @@
 //! `#[pyfunction]` wrapper of the frequency-weighted Gramians (core `mor::weighted`).
 
 use crate::balance::PyBalancer;
-use crate::convert::{parallelism, system_view, to_numpy, view, SystemPy};
+use crate::convert::{
+    abcd_view, gramian_solver, parallelism, system_view, to_numpy, view, SystemPy,
+};
 use crate::errors::run;
-use gramian_core::mor::route::GramianSolver;
 use gramian_core::mor::weighted::{self, Variant};
+use gramian_core::systems::interconnect::System;
 use numpy::{PyArray2, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -52,22 +54,13 @@ fn weighted_balancer<'py>(
             )))
         }
     };
-    let solver = match solver {
-        "auto" => GramianSolver::Auto,
-        "schur" => GramianSolver::Schur,
-        "sign" => GramianSolver::Sign,
-        _ => {
-            return Err(PyValueError::new_err(format!(
-                "solver must be 'auto', 'schur' or 'sign', got {solver:?}"
-            )))
-        }
-    };
-    let (av, bv, cv, dv) = (
-        view(&a, "A")?,
-        view(&b, "B")?,
-        view(&c, "C")?,
-        view(&d, "D")?,
-    );
+    let solver = gramian_solver(solver)?;
+    let System {
+        a: av,
+        b: bv,
+        c: cv,
+        d: dv,
+    } = abcd_view(&a, &b, &c, &d)?;
     let wi = input_weight
         .as_ref()
         .map(|w| system_view(w, "input_weight"))
