@@ -8,13 +8,19 @@ weights), so the loop ``u = −K y`` is stable; the controller is reduced to ord
 20 with the closed-loop weighting ``W = G (I + K G)⁻¹`` on the input side
 (``uncertainty='input'``, SB16AD ``WEIGHT = 'I'`` with ``K_s = −K`` because SLICOT
 closes the loop as ``u = +K_s y``), Enns' Gramians (``JOBC = JOBO = 'S'``),
-square-root BT, no equilibration, the default Gramian route (``solver='auto'``,
-which is the Schur path here: the closed loop's Schur form is computed anyway;
+square-root BT, no equilibration, the default Gramian route (``solver='auto'``:
+the loop identity, Enns' ``P`` as the controller block of the 400-state loop's
+Gramian on the loop's Schur form, which is computed anyway;
 ``--solver sign`` times the sign iteration on the 600-state cascade instead). Our timing is the whole public call, which
 also computes ``info['E_inf']`` (an L∞ norm SB16AD does not compute) and the
-closed-loop poles; the reduction alone (weighting + ``frequency_weighted_bt``)
-is timed in a separate column, and so is the real Schur form of the 400-state
-closed-loop matrix ``A_w`` (the yardstick: the call computes it once; ``×Schur`` =
+closed-loop poles of the loop with ``K_r``. The like-for-like part (what SB16AD
+does: the loop, its Schur form and poles, the weighted Gramians and the
+truncation) is ``info['time_loop'] + info['time_reduction']`` of the SAME
+timed call (column ``red. part``, best over the repeats; the remaining columns
+``E_inf s`` and ``poles s`` are the rest of the call). ``fwbt s`` times
+``frequency_weighted_bt`` with the weighting as input weight (the general
+cascade path, no loop identity), and the real Schur form of the 400-state
+closed-loop matrix ``A_w`` is the yardstick (the call computes it once; ``×Schur`` =
 our full call / that time, meaningful also on a loaded machine). Best-of-N wall
 times, both sides interleaved; ratio = SB16AD time / gramian time (> 1: gramian
 is faster). Accuracy: largest relative difference of the weighted Hankel singular
@@ -70,27 +76,33 @@ def main(argv=None):
     def ours():
         return compensator_reduction(g, k, nr, uncertainty="input", solver=args.solver)
 
-    def reduction_only():  # the weighting and the weighted BT, no E_inf, no loop poles
+    def fwbt():  # the weighting and the general weighted BT (cascade), no E_inf
         return frequency_weighted_bt(k, nr, input_weight=closed_loop_weighting(g, k),
                                      solver=args.solver)
 
     a_w = closed_loop_weighting(g, k).A
-    best = {"ours": np.inf, "ref": np.inf, "red": np.inf, "schur": np.inf}
+    best = {key: np.inf for key in ("ours", "ref", "fwbt", "schur", "part", "einf", "poles")}
     outs = {}
     for _ in range(args.repeat):
-        for name, fn in (("ours", ours), ("ref", lambda: sb16ad(g, k, nr)), ("red", reduction_only),
+        for name, fn in (("ours", ours), ("ref", lambda: sb16ad(g, k, nr)), ("fwbt", fwbt),
                          ("schur", lambda: schur(a_w))):
             t0 = time.perf_counter()
             outs[name] = fn()
             best[name] = min(best[name], time.perf_counter() - t0)
+        info = outs["ours"].info
+        best["part"] = min(best["part"], info["time_loop"] + info["time_reduction"])
+        best["einf"] = min(best["einf"], info["time_E_inf"])
+        best["poles"] = min(best["poles"], info["time_closed_loop_poles"])
     red, ref = outs["ours"], outs["ref"]
     keep = ref > 1e-8 * ref[0]
     diff = float(np.max(np.abs(red.hsv[keep] - ref[keep]) / ref[keep]))
-    print(f"route: {red.info['gramian_method']}")
-    print(f"{'n':>6}{'gramian s':>11}{'SB16AD s':>10}{'ratio':>8}{'red. only s':>13}"
-          f"{'ratio':>8}{'hsv rel diff':>14}{'E_inf':>10}{'×Schur':>8}")
+    print(f"route: {red.info['gramian_method']}, loop identity: {red.info['loop_identity']}")
+    print(f"{'n':>6}{'gramian s':>11}{'SB16AD s':>10}{'ratio':>8}{'red. part s':>13}"
+          f"{'ratio':>8}{'E_inf s':>9}{'poles s':>9}{'fwbt s':>8}{'Schur s':>9}"
+          f"{'hsv rel diff':>14}{'E_inf':>10}{'×Schur':>8}")
     print(f"{n:>6}{best['ours']:>11.3f}{best['ref']:>10.3f}{best['ref'] / best['ours']:>8.2f}"
-          f"{best['red']:>13.3f}{best['ref'] / best['red']:>8.2f}{diff:>14.1e}"
+          f"{best['part']:>13.3f}{best['ref'] / best['part']:>8.2f}{best['einf']:>9.3f}"
+          f"{best['poles']:>9.3f}{best['fwbt']:>8.3f}{best['schur']:>9.3f}{diff:>14.1e}"
           f"{red.info['E_inf']:>10.2e}{best['ours'] / best['schur']:>8.2f}", flush=True)
 
 

@@ -309,3 +309,53 @@ def test_core_rejects_a_schur_form_of_another_matrix():
     with pytest.raises(ValueError, match="input_weight.A"):
         _core.weighted_balancer(k.A, k.B, k.C, k.D, False, _tuple(w), None, "enns",
                                 input_schur=(t, 2 * z))
+
+
+@pytest.mark.parametrize("dt", [None, 0.1])
+@pytest.mark.parametrize("uncertainty", ["input", "output"])
+def test_loop_identity_gramian_against_scipy_cascade(uncertainty, dt):
+    """Enns' P (Q) of the loop identity = the K block of scipy's dense cascade Gramian."""
+    from gramian import _core
+    from gramian.interconnect import closed_loop_weighting
+    from gramian.linalg import schur
+
+    g, k = lqg_loop(7, 2, 3, 42, dt=dt) if dt else lqg_loop(7, 2, 3, 42)
+    w = closed_loop_weighting(g, k)
+    t, z = schur(w.A)
+    f = _core.loop_gramian_factor((g.A, g.B, g.C, g.D), (k.A, k.B, k.C, k.D), (t, z),
+                                  uncertainty, dt is not None)
+    # The cascade K·W (input) or W·K (output), assembled here with numpy.
+    if uncertainty == "input":  # u -> W -> y -> K; states [x_K; x_W]
+        a = np.block([[k.A, k.B @ w.C], [np.zeros((w.n, k.n)), w.A]])
+        bc = np.vstack([k.B @ w.D, w.B])
+        rhs = bc @ bc.T
+    else:  # K -> W; states [x_K; x_W]
+        a = np.block([[k.A, np.zeros((k.n, w.n))], [w.B @ k.C, w.A]])
+        bc = np.hstack([w.D @ k.C, w.C])
+        a, rhs = a.T, bc.T @ bc
+    full = (sl.solve_continuous_lyapunov(a, -rhs) if dt is None
+            else sl.solve_discrete_lyapunov(a, rhs))
+    ref = full[: k.n, : k.n]
+    np.testing.assert_allclose(f @ f.T, ref, rtol=0, atol=1e-10 * np.abs(ref).max())
+
+
+@pytest.mark.parametrize("unstable_k", [False, True])
+@pytest.mark.parametrize("uncertainty", ["input", "output"])
+def test_loop_identity_matches_the_cascade_path(uncertainty, unstable_k):
+    """The loop identity (default) against frequency_weighted_bt on the cascade."""
+    from gramian.interconnect import closed_loop_weighting
+
+    g, k = unstable_controller_loop() if unstable_k else lqg_loop(9, 2, 3, 7)
+    k = gramian.StateSpace(k.A, 1e3 * k.B, 1e-3 * k.C, k.D)  # badly scaled: equilibrated
+    order = 5
+    red = gramian.compensator_reduction(g, k, order, uncertainty=uncertainty)
+    assert red.info["loop_identity"]
+    w = closed_loop_weighting(g, k)
+    side = {"input_weight": w} if uncertainty == "input" else {"output_weight": w}
+    ref = gramian.frequency_weighted_bt(k, order, solver="schur", **side)
+    big = ref.hsv > 1e-8 * ref.hsv[0]
+    np.testing.assert_allclose(red.hsv[big], ref.hsv[big], rtol=1e-8)
+    freq_close(red.sys, ref.sys, None, rtol=1e-8)
+    assert red.info["n_unstable"] == ref.info["n_unstable"]
+    for key in ("time_loop", "time_reduction", "time_E_inf", "time_closed_loop_poles"):
+        assert red.info[key] >= 0.0

@@ -17,6 +17,14 @@ exactly) with the weight's Gramian on the same form, and ``E∞`` (the L∞ norm
 :func:`gramian.weighted_error`) on the error system's block triangular form
 built from it.
 
+Loop identity (Enns' Gramians, ``method='enns'``, as SLICOT SB16AD): driven at
+the plant input from rest, the loop's controller state is the state of ``K``
+in the cascade ``K·W``, so Enns' ``P`` is the controller block of the loop's
+controllability Gramian, ``A_w P_w + P_w A_wᵀ + B_w B_wᵀ = 0`` (discrete:
+``P_w = A_w P_w A_wᵀ + B_w B_wᵀ``), ``P = [P_w]_KK``; with output uncertainty
+``Q = [Q_w]_KK``, ``A_wᵀ Q_w + Q_w A_w + C_wᵀ C_w = 0``. One Lyapunov factor on
+the loop's Schur form replaces the ``K.n + G.n + K.n``-state cascade.
+
 =========================  ==================================================
 this module                counterpart
 =========================  ==================================================
@@ -27,6 +35,7 @@ this module                counterpart
 from __future__ import annotations
 
 import numbers
+import time
 
 import numpy as np
 
@@ -88,13 +97,18 @@ def compensator_reduction(plant, controller, order, *, uncertainty="input",
         Weighted Gramians of :func:`frequency_weighted_bt`. With one weight,
         Enns' method already gives a stable ``K_r`` part for a stable ``K``.
     solver : {'auto', 'schur', 'sign'}, keyword-only
-        The Gramian route of :func:`frequency_weighted_bt`. The closed loop's
-        real Schur form is computed anyway (for the loop check and ``E_inf``)
-        and given to the weighted Gramians, so ``'auto'`` takes the Schur path,
-        whose main cost is then paid already; ``'sign'`` (``method='enns'``
-        only) runs the certified sign (discrete: squared Smith) iteration on the
-        cascade ``K·W`` (or ``W·K``) of ``K.n + G.n + K.n`` states instead.
-        ``info['gramian_method']`` says which ran.
+        The closed loop's real Schur form is computed anyway (for the loop
+        check and ``E_inf``). ``'auto'`` and ``'schur'``: with
+        ``method='enns'`` the weighted side's Gramian is the loop identity's
+        (the controller block of the loop's Gramian, a Hammarling factor on
+        that form; the module documentation) and the controller's own Gramian
+        takes the route of :func:`balanced_truncation` (``'auto'``) or the
+        Schur path; with the other methods the Schur path of
+        :func:`frequency_weighted_bt` on the given form. ``'sign'``
+        (``method='enns'`` only) runs the certified sign (discrete: squared
+        Smith) iteration on the cascade ``K·W`` (or ``W·K``) of
+        ``K.n + G.n + K.n`` states instead. ``info['gramian_method']`` says
+        which ran (for the controller's own Gramian under the loop identity).
 
     Returns
     -------
@@ -104,7 +118,11 @@ def compensator_reduction(plant, controller, order, *, uncertainty="input",
         ``'compensator_reduction/<method>'``), with in ``info`` additionally
         ``E_inf`` (the L∞ norm, as :func:`weighted_error` computes it, to
         1e-10 relative), ``E_inf_frequency``, ``closed_loop_stable``,
-        ``closed_loop_poles`` (of ``G`` with ``K_r``) and ``uncertainty``.
+        ``closed_loop_poles`` (of ``G`` with ``K_r``), ``uncertainty``,
+        ``loop_identity`` (whether Enns' weighted Gramian came from the loop
+        identity) and the wall times ``time_loop`` (weighting, Schur form,
+        poles), ``time_reduction`` (weighted Gramians and truncation),
+        ``time_E_inf`` and ``time_closed_loop_poles`` (the loop with ``K_r``).
 
     Raises
     ------
@@ -136,6 +154,7 @@ def compensator_reduction(plant, controller, order, *, uncertainty="input",
         )
     _check_method(method)
     _check_route(method, solver)
+    t0 = time.perf_counter()
     try:
         w, schur, poles, stable = _closed_loop(g, k)
     except ValueError as exc:
@@ -149,16 +168,24 @@ def compensator_reduction(plant, controller, order, *, uncertainty="input",
             f"(closed-loop pole {np.round(worst, 6)}); compensator reduction needs a "
             "stabilizing controller"
         )
+    t1 = time.perf_counter()
     # W is validated above (dimensions from the loop, stability = the loop's).
     inputs = uncertainty == "input"
     wi, wo = (w, None) if inputs else (None, w)
     schurs = (schur, None) if inputs else (None, schur)
+    given = None
+    if method == "enns" and solver != "sign":  # the loop identity: Enns' P (Q) from the loop's Gramian
+        factor = _core.loop_gramian_factor(_tuple(g), _tuple(k), schur, uncertainty,
+                                           g.dt is not None)
+        given = (uncertainty, factor)
     red = _reduce(k, int(order), None, wi, wo, method, equilibrate=True, schurs=schurs,
-                  solver=solver)
+                  solver=solver, given=given)
+    t2 = time.perf_counter()
     e_inf, peak = _core.compensator_error(_tuple(g), _tuple(k), _tuple(red.sys), schur,
                                           uncertainty, g.dt is not None, 1e-10)
     if g.dt is not None:
         peak = peak / g.dt
+    t3 = time.perf_counter()
     info = dict(red.info)
     try:
         _, _, loop, stable = _closed_loop(g, red.sys)
@@ -173,6 +200,11 @@ def compensator_reduction(plant, controller, order, *, uncertainty="input",
         closed_loop_stable=stable,
         closed_loop_poles=loop,
         uncertainty=uncertainty,
+        loop_identity=given is not None,
+        time_loop=t1 - t0,
+        time_reduction=t2 - t1,
+        time_E_inf=t3 - t2,
+        time_closed_loop_poles=time.perf_counter() - t3,
     )
     return Reduction(sys=red.sys, order=red.order, method=f"compensator_reduction/{method}",
                      hsv=red.hsv, error_bound=red.error_bound, T=red.T, Ti=red.Ti, info=info)

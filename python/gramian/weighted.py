@@ -216,7 +216,7 @@ def _check_route(method, solver) -> None:
 
 
 def _reduce(s, order, tol, wi, wo, method, equilibrate, schurs=(None, None),
-            solver="auto") -> Reduction:
+            solver="auto", given=None) -> Reduction:
     """Run :func:`frequency_weighted_bt` on validated arguments.
 
     `wi`, `wo` are stable weights of matching dimensions or None: the stable path,
@@ -224,27 +224,48 @@ def _reduce(s, order, tol, wi, wo, method, equilibrate, schurs=(None, None),
     `wo`, a real Schur form ``(T, Z)`` of the weight's ``A`` that the caller has
     already (or None): the core checks and reuses it instead of computing it again
     (and ``solver='auto'`` then takes the Schur path). `solver` as in
-    :func:`frequency_weighted_bt`.
+    :func:`frequency_weighted_bt`. `given` = ``(side, F)`` (``'input'`` or
+    ``'output'``, ``method='enns'``): Enns' Gramian of that side is ``F Fᵀ`` in
+    the coordinates of `s` (the compensator's loop identity), mapped along with
+    the equilibration and the stable part; the other side by `solver`.
     """
     _check_method(method)
     _check_route(method, solver)
     name = f"frequency_weighted_bt/{method}"
     try:
-        return _stable(s, order, tol, wi, wo, method, name, equilibrate, schurs, solver)
+        return _stable(s, order, tol, wi, wo, method, name, equilibrate, schurs, solver, given)
     except UnstableSystemError as exc:
         if "plant" not in str(exc):
             raise
-    return _unstable(s, order, tol, wi, wo, method, name, equilibrate, schurs, solver)
+    return _unstable(s, order, tol, wi, wo, method, name, equilibrate, schurs, solver, given)
 
 
-def _stable(s, order, tol, wi, wo, method, name, equilibrate, schurs, solver) -> Reduction:
+def _mapped(given, t, ti):
+    """`given` = ``(side, F)`` in the coordinates ``x = T x̃``: ``F ↦ Ti F``
+    (controllability) or ``Tᵀ F`` (observability)."""
+    if given is None:
+        return None
+    side, f = given
+    return side, (ti @ f if side == "input" else t.T @ f)
+
+
+def _stable(s, order, tol, wi, wo, method, name, equilibrate, schurs, solver,
+            given=None) -> Reduction:
     work, scaling = _equilibrated(s, equilibrate)
+    if scaling is not None:
+        given = _mapped(given, np.diag(scaling), np.diag(1.0 / scaling))
     info: dict[str, Any] = {"n_unstable": 0}
     t0 = time.perf_counter()
-    bal, k, lo, ratios = _core.weighted_balancer(
-        work.A, work.B, work.C, work.D, work.dt is not None, _parts(wi), _parts(wo), method,
-        input_schur=schurs[0], output_schur=schurs[1], solver=solver,
-    )
+    if given is not None:
+        bal = _core.given_factor_balancer(work.A, work.B, work.C, work.D, work.dt is not None,
+                                          given[0], np.ascontiguousarray(given[1]), solver)
+        k = lo = None
+        ratios = (0.0, 0.0)
+    else:
+        bal, k, lo, ratios = _core.weighted_balancer(
+            work.A, work.B, work.C, work.D, work.dt is not None, _parts(wi), _parts(wo),
+            method, input_schur=schurs[0], output_schur=schurs[1], solver=solver,
+        )
     info["time_gramians"] = time.perf_counter() - t0
     _route_info(bal, info)
     values = np.asarray(bal.hsv())
@@ -293,8 +314,11 @@ def _wsl_factor(wi, wo, k, lo_mat, info) -> Optional[float]:
     return lo * ki
 
 
-def _unstable(s, order, tol, wi, wo, method, name, equilibrate, schurs, solver) -> Reduction:
+def _unstable(s, order, tol, wi, wo, method, name, equilibrate, schurs, solver,
+              given=None) -> Reduction:
     work, scaling = _equilibrated(s, equilibrate)
+    if scaling is not None:
+        given = _mapped(given, np.diag(scaling), np.diag(1.0 / scaling))
     dec = additive_decomposition(work)
     gs, gu = dec.stable, dec.unstable
     n_u, k = gu.n, gs.n
@@ -309,8 +333,10 @@ def _unstable(s, order, tol, wi, wo, method, name, equilibrate, schurs, solver) 
         return Reduction(sys=s, order=s.n, method=name, hsv=np.zeros(0),
                          error_bound=0.0 if method == "wsl" else None,
                          T=np.eye(s.n), Ti=np.eye(s.n), info={**info, "stable": False})
+    if given is not None:  # the stable part's states are the leading rows of Ti x̃
+        given = _mapped(given, dec.T[:, :k], dec.Ti[:k])
     red = _stable(gs, None if order is None else order - n_u, tol, wi, wo, method, name, False,
-                  schurs, solver)
+                  schurs, solver, given)
     for key, value in red.info.items():
         info[key] = info.get("warnings", []) + list(value) if key == "warnings" else value
     info["n_unstable"] = n_u

@@ -1,12 +1,14 @@
 //! `#[pyfunction]` wrappers of compensator reduction's closed loop and error
 //! (core `mor::compensator`): one real Schur form of the loop for all uses.
 
-use crate::convert::{parallelism, system_view, to_numpy, SystemPy};
+use crate::balance::PyBalancer;
+use crate::convert::{parallelism, system_view, to_numpy, view, SystemPy};
 use crate::errors::run;
 use crate::weighted::{schur_view, SchurPy};
 use faer::c64;
 use gramian_core::mor::compensator::{self, Uncertainty};
-use numpy::{IntoPyArray, PyArray1, PyArray2};
+use gramian_core::mor::route::GramianSolver;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -67,15 +69,7 @@ fn compensator_error<'py>(
     discrete: bool,
     tol: f64,
 ) -> PyResult<(f64, f64)> {
-    let side = match uncertainty {
-        "input" => Uncertainty::Input,
-        "output" => Uncertainty::Output,
-        _ => {
-            return Err(PyValueError::new_err(format!(
-                "uncertainty must be 'input' or 'output', got {uncertainty:?}"
-            )))
-        }
-    };
+    let side = side(uncertainty)?;
     let (g, k, kr) = (
         system_view(&plant, "plant")?,
         system_view(&controller, "controller")?,
@@ -88,7 +82,86 @@ fn compensator_error<'py>(
     })
 }
 
+/// 'input' or 'output' as an [`Uncertainty`].
+fn side(uncertainty: &str) -> PyResult<Uncertainty> {
+    match uncertainty {
+        "input" => Ok(Uncertainty::Input),
+        "output" => Ok(Uncertainty::Output),
+        _ => Err(PyValueError::new_err(format!(
+            "uncertainty must be 'input' or 'output', got {uncertainty:?}"
+        ))),
+    }
+}
+
+/// Enns' weighted Gramian factor `F` of the controller by the loop identity
+/// (core `loop_gramian_factor`): `F Fᵀ = P` ('input') or `Q` ('output') from
+/// the loop's Schur form `schur` of `closed_loop`.
+#[pyfunction]
+fn loop_gramian_factor<'py>(
+    py: Python<'py>,
+    plant: SystemPy<'py>,
+    controller: SystemPy<'py>,
+    schur: SchurPy<'py>,
+    uncertainty: &str,
+    discrete: bool,
+) -> PyResult<Arr<'py>> {
+    let side = side(uncertainty)?;
+    let (g, k) = (
+        system_view(&plant, "plant")?,
+        system_view(&controller, "controller")?,
+    );
+    let form = schur_view(&schur)?;
+    let par = parallelism(g.n() + k.n());
+    let f = run(py, || {
+        compensator::loop_gramian_factor(g, k, form, side, discrete, par)
+    })?;
+    Ok(to_numpy(py, &f))
+}
+
+/// Balancing data of the stable `(A, B, C, D)` with the Gramian of side `given`
+/// ('input': `P = F Fᵀ`, 'output': `Q = F Fᵀ`) given and the other by the route
+/// `solver` ('auto', 'schur', 'sign'; core `given_factor_balancer`).
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn given_factor_balancer<'py>(
+    py: Python<'py>,
+    a: PyReadonlyArray2<'py, f64>,
+    b: PyReadonlyArray2<'py, f64>,
+    c: PyReadonlyArray2<'py, f64>,
+    d: PyReadonlyArray2<'py, f64>,
+    discrete: bool,
+    given: &str,
+    factor: PyReadonlyArray2<'py, f64>,
+    solver: &str,
+) -> PyResult<PyBalancer> {
+    let given = side(given)?;
+    let solver = match solver {
+        "auto" => GramianSolver::Auto,
+        "schur" => GramianSolver::Schur,
+        "sign" => GramianSolver::Sign,
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "solver must be 'auto', 'schur' or 'sign', got {solver:?}"
+            )))
+        }
+    };
+    let (av, bv, cv, dv, fv) = (
+        view(&a, "A")?,
+        view(&b, "B")?,
+        view(&c, "C")?,
+        view(&d, "D")?,
+        view(&factor, "factor")?,
+    );
+    let par = parallelism(av.nrows());
+    let inner = run(py, || {
+        compensator::given_factor_balancer(av, bv, cv, dv, given, fv, discrete, solver, par)
+    })?;
+    Ok(PyBalancer { inner })
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(closed_loop, m)?)?;
+    m.add_function(wrap_pyfunction!(loop_gramian_factor, m)?)?;
+    m.add_function(wrap_pyfunction!(given_factor_balancer, m)?)?;
     m.add_function(wrap_pyfunction!(compensator_error, m)?)
 }

@@ -32,15 +32,44 @@
 //! those of the diagonal blocks: only the `r × r` form of `A_r` is new. The norm
 //! is [`crate::mor::minimal::linf_norm_schur`] on that form.
 //!
+//! **Loop identity** ([`loop_gramian_factor`]). Enns' weighted Gramians of `K`
+//! need not come from the `n_K + n_G + n_K` states of the cascade `K·W` (or
+//! `W·K`): with input uncertainty, drive the loop at the plant input,
+//! `u = v − K y`, `y = G u`, from zero initial state. Then `y = W v`, and the
+//! loop's controller state obeys `ẋ_K = A_K x_K + B_K y`, the equation of the
+//! cascade's `K` state fed by `y = W v`: the two are equal for every `v`. So
+//! Enns' `P` (the `K` block of the cascade's controllability Gramian) is the
+//! `x_K` block of the controllability Gramian of `(A_w, B_w)`,
+//!
+//! ```text
+//! A_w P_w + P_w A_wᵀ + B_w B_wᵀ = 0  (continuous),  P_w = A_w P_w A_wᵀ + B_w B_wᵀ  (discrete),
+//! P = [P_w]_{x_K x_K}.
+//! ```
+//!
+//! With output uncertainty, the cascade `W·K` from the initial state `x_K(0) = ξ`
+//! (no input) feeds `C_K e^{A_K t} ξ` into the plant input of the loop; its
+//! output is that of the loop started at `x_G(0) = 0`, `x_K(0) = −ξ` (the
+//! difference of the cascade's and the loop's controller states obeys the loop's
+//! controller equation): Enns' `Q` is the `x_K` block of the observability
+//! Gramian of `(A_w, C_w)`, `A_wᵀ Q_w + Q_w A_w + C_wᵀ C_w = 0`. SLICOT
+//! `SB16AD` uses the same identity. One Lyapunov (Stein) factor on the loop's
+//! Schur form replaces the weight's Lyapunov, the coupling Sylvester and the
+//! plant-block solves of [`crate::mor::weighted`]; [`given_factor_balancer`]
+//! pairs it with the controller's own (unweighted) Gramian.
+//!
 //! | here | paper / SLICOT |
 //! | --- | --- |
 //! | [`closed_loop`] | Enns Table IV.2 (`W`); SLICOT `SB16AD` closes the loop as `u = +K y` |
+//! | [`loop_gramian_factor`], [`given_factor_balancer`] | Enns Table IV.1 (`P`, `Q` of the cascades); SLICOT `SB16AD` (`JOBC = JOBO = 'S'`, the loop's Gramians) |
 //! | [`reduction_error`] | Enns Table IV.1 (`E∞`); SLICOT `AB13DD` of the error system |
 
-use crate::error::{GramianError, Result};
+use crate::error::{require_shape, GramianError, Result};
+use crate::linalg::hammarling::{lyapunov_factor_schur, lyapunov_factor_schur_transposed};
 use crate::linalg::schur::blocks::eigenvalues;
 use crate::linalg::schur::real_schur;
+use crate::mor::balance::Balancer;
 use crate::mor::minimal::linf_norm_schur;
+use crate::mor::route::{gramian_factors, GramianMethod, GramianSolver};
 use crate::mor::weighted::{require_schur_form, SchurForm};
 use crate::systems::bilinear::Realization;
 use crate::systems::interconnect::{closed_loop_weighting, System};
@@ -94,6 +123,108 @@ pub fn closed_loop(g: System<'_>, k: System<'_>, discrete: bool, par: Par) -> Re
         poles,
         stable,
     })
+}
+
+/// Enns' weighted Gramian factor of the controller by the loop identity (see
+/// the module documentation): the rows `x_K` of a Cholesky factor `L_w`
+/// (`L_w L_wᵀ = P_w`, resp. `Q_w`) of the loop's controllability Gramian of
+/// `(A_w, B_w)` (`Uncertainty::Input`) or observability Gramian of `(A_w, C_w)`
+/// (`Output`), `A_w = Z T Zᵀ` the loop's Schur form `schur` from [`closed_loop`]
+/// (checked by [`require_schur_form`]). The result `F` (`n_K` rows) has
+/// `F Fᵀ = P` (resp. `Q`), Enns' Gramian of `K` with the closed-loop weighting
+/// `W` on that side, in the coordinates of `k`.
+///
+/// Errors: `InvalidInput` for dimensions, non-finite entries, an ill-posed loop
+/// or a Schur form of another matrix; `NotStable` for an unstable loop.
+pub fn loop_gramian_factor(
+    g: System<'_>,
+    k: System<'_>,
+    schur: SchurForm<'_>,
+    uncertainty: Uncertainty,
+    discrete: bool,
+    par: Par,
+) -> Result<Mat<f64>> {
+    let g = System::new(g.a, g.b, g.c, g.d, "the plant")?;
+    let k = System::new(k.a, k.b, k.c, k.d, "the controller")?;
+    let (aw, bw, cw, _) = closed_loop_weighting(g, k)?;
+    require_schur_form(aw.as_ref(), schur, "the closed-loop matrix")?;
+    let (t, z) = schur;
+    let full = match uncertainty {
+        Uncertainty::Input => lyapunov_factor_schur(t, z, bw.as_ref(), discrete, par)?,
+        Uncertainty::Output => {
+            lyapunov_factor_schur_transposed(t, z, cw.as_ref(), discrete, par)?
+        }
+    };
+    // States [x_G; x_K] (closed_loop_weighting): the controller's rows.
+    Ok(full.as_ref().subrows(g.n(), k.n()).to_owned())
+}
+
+/// Square-root balancing data of the stable controller `(A, B, C, D)` with one
+/// Gramian given as a factor `F` (n rows): `P = F Fᵀ` for `Uncertainty::Input`
+/// (the weighted side of compensator reduction, [`loop_gramian_factor`]), the
+/// observability Gramian `Q` by the route `solver`
+/// ([`crate::mor::route::gramian_factors`]); `Q = F Fᵀ` and `P` by the route for
+/// `Output`. The route is recorded in [`Balancer::route`]; on the sign and Smith
+/// routes its `hsv_floor` (`2 τ ‖R‖₂ ‖L‖₂`) is rescaled to the given factor
+/// (with `‖F‖_F ≥ ‖F‖₂`, an upper estimate).
+///
+/// Errors: `InvalidInput` for shapes and non-finite entries; `NotStable`
+/// (naming the plant, as [`crate::mor::weighted`] does for the system being
+/// reduced) for an unstable `A`; those of the route.
+#[allow(clippy::too_many_arguments)]
+pub fn given_factor_balancer(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+    d: MatRef<'_, f64>,
+    given: Uncertainty,
+    factor: MatRef<'_, f64>,
+    discrete: bool,
+    solver: GramianSolver,
+    par: Par,
+) -> Result<Balancer> {
+    let s = System::new(a, b, c, d, "the plant")?;
+    let n = s.n();
+    require_shape(factor, n, factor.ncols(), "the given Gramian factor")?;
+    if !factor.is_all_finite() {
+        return Err(GramianError::InvalidInput(
+            "the given Gramian factor must not contain NaN or Inf".into(),
+        ));
+    }
+    let f = gramian_factors(a, b, c, discrete, solver, par).map_err(|e| match e {
+        GramianError::NotStable(msg) => GramianError::NotStable(format!(
+            "the plant (the controller being reduced) must be stable: {msg}"
+        )),
+        other => other,
+    })?;
+    let mut route = f.route;
+    let top = |r: MatRef<'_, f64>| {
+        (0..r.ncols())
+            .map(|j| r.col(j).norm_l2())
+            .fold(0.0, f64::max)
+    };
+    let (rc, ro) = match given {
+        Uncertainty::Input => {
+            if matches!(route.method, GramianMethod::Sign | GramianMethod::Smith) {
+                let own = top(f.rc.as_ref());
+                if own > 0.0 {
+                    route.hsv_floor *= factor.norm_l2() / own;
+                }
+            }
+            (factor.to_owned(), &f.z * &f.ro)
+        }
+        Uncertainty::Output => {
+            if matches!(route.method, GramianMethod::Sign | GramianMethod::Smith) {
+                let own = top(f.ro.as_ref());
+                if own > 0.0 {
+                    route.hsv_floor *= factor.norm_l2() / own;
+                }
+            }
+            (&f.z * &f.rc, factor.to_owned())
+        }
+    };
+    let eye = Mat::<f64>::identity(n, n);
+    Ok(Balancer::from_factors_in_basis(a, b, c, d, discrete, eye, rc, ro, par)?.with_route(route))
 }
 
 /// `x y` (a new matrix).
@@ -365,6 +496,92 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The loop identity: the controller rows of the loop's Gramian factor give
+    /// Enns' cascade Gramians of [`crate::mor::weighted::weighted_gramian`] (the
+    /// `K·W` and `W·K` cascades, block by block), continuous and discrete, with
+    /// feedthrough terms; and [`given_factor_balancer`] with that factor has the
+    /// weighted singular values of [`crate::mor::weighted::weighted_balancer`].
+    #[test]
+    fn loop_identity_matches_the_cascade_gramians() {
+        use crate::mor::weighted::{weighted_balancer, weighted_gramian, Variant, WeightSide};
+        let mut rng = StdRng::seed_from_u64(11);
+        for discrete in [false, true] {
+            let (m, p) = (2, 3);
+            let g = system(8, m, p, discrete, &mut rng);
+            let mut k = system(6, p, m, discrete, &mut rng);
+            k.1 *= 0.1;
+            k.2 *= 0.1;
+            k.3 *= 0.1;
+            let cl = closed_loop(view(&g), view(&k), discrete, Par::Seq).unwrap();
+            assert!(cl.stable);
+            let schur = (cl.t.as_ref(), cl.z.as_ref());
+            let w = view(&cl.weight);
+            for side in [Uncertainty::Input, Uncertainty::Output] {
+                let f = loop_gramian_factor(view(&g), view(&k), schur, side, discrete, Par::Seq)
+                    .unwrap();
+                let got = &f * f.transpose();
+                let (bc, ws) = match side {
+                    Uncertainty::Input => (k.1.as_ref(), WeightSide::Input),
+                    Uncertainty::Output => (k.2.as_ref(), WeightSide::Output),
+                };
+                let reference =
+                    weighted_gramian(k.0.as_ref(), bc, w, ws, discrete, Par::Seq).unwrap();
+                let err = (&got - &reference).norm_l2() / reference.norm_l2();
+                assert!(err < 1e-12, "{side:?} discrete={discrete}: {err:e}");
+                let (wi, wo) = match side {
+                    Uncertainty::Input => (Some(w), None),
+                    Uncertainty::Output => (None, Some(w)),
+                };
+                let ours = given_factor_balancer(
+                    k.0.as_ref(),
+                    k.1.as_ref(),
+                    k.2.as_ref(),
+                    k.3.as_ref(),
+                    side,
+                    f.as_ref(),
+                    discrete,
+                    GramianSolver::Schur,
+                    Par::Seq,
+                )
+                .unwrap();
+                let cascade = weighted_balancer(
+                    k.0.as_ref(),
+                    k.1.as_ref(),
+                    k.2.as_ref(),
+                    k.3.as_ref(),
+                    wi,
+                    wo,
+                    Variant::Enns,
+                    discrete,
+                    Par::Seq,
+                )
+                .unwrap();
+                let (h1, h2) = (ours.hsv(), cascade.balancer.hsv());
+                assert_eq!(h1.len(), h2.len());
+                for (x, y) in h1.iter().zip(h2) {
+                    assert!((x - y).abs() <= 1e-10 * h2[0], "{h1:?} vs {h2:?}");
+                }
+            }
+        }
+        // A factor of the wrong height is refused, never a panic.
+        let g = system(4, 1, 1, false, &mut rng);
+        let bad = Mat::<f64>::zeros(3, 2);
+        assert!(matches!(
+            given_factor_balancer(
+                g.0.as_ref(),
+                g.1.as_ref(),
+                g.2.as_ref(),
+                g.3.as_ref(),
+                Uncertainty::Input,
+                bad.as_ref(),
+                false,
+                GramianSolver::Auto,
+                Par::Seq
+            ),
+            Err(GramianError::InvalidInput(_))
+        ));
     }
 
     /// The structured Schur form of the error system is one: `A Z = Z T`.
