@@ -151,9 +151,7 @@ pub fn loop_gramian_factor(
     let (t, z) = schur;
     let full = match uncertainty {
         Uncertainty::Input => lyapunov_factor_schur(t, z, bw.as_ref(), discrete, par)?,
-        Uncertainty::Output => {
-            lyapunov_factor_schur_transposed(t, z, cw.as_ref(), discrete, par)?
-        }
+        Uncertainty::Output => lyapunov_factor_schur_transposed(t, z, cw.as_ref(), discrete, par)?,
     };
     // States [x_G; x_K] (closed_loop_weighting): the controller's rows.
     Ok(full.as_ref().subrows(g.n(), k.n()).to_owned())
