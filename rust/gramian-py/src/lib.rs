@@ -8,6 +8,7 @@ mod decompose;
 mod errors;
 mod interconnect;
 mod linalg;
+mod modal;
 mod plant;
 mod qz;
 mod riccati;
@@ -32,5 +33,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     compensator::register(m)?;
     sign::register(m)?;
     smith::register(m)?;
+    modal::register(m)?;
     balance::register(m)
 }

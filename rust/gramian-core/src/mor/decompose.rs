@@ -144,6 +144,7 @@ pub fn stable_antistable(
             t.as_ref().submatrix(k, k, u, u),
             t.as_ref().submatrix(0, k, k, u),
             par,
+            &describe_equal,
         )?;
         y = yy;
         rcond = r;
@@ -222,18 +223,20 @@ pub fn stable_antistable(
 
 /// Solves `T11 Y − Y T22 = −T12` for quasi-upper-triangular `T11` (k×k) and
 /// `T22` (u×u); returns `(Y, rcond)`. `scale` is `‖T‖_F` of the whole Schur
-/// form: a stable and an unstable pole closer than `10·n·ε·scale` are equal to
-/// working accuracy, and the equation is refused as singular.
+/// form: an eigenvalue `λ` of `T11` and `μ` of `T22` closer than `10·n·ε·scale`
+/// are equal to working accuracy, and the equation is refused as singular with
+/// the message `describe(λ, μ)`.
 ///
 /// The triangular kernel solves `T X + X Sᵀ = C` with `S` quasi-upper-triangular.
 /// With the reversal permutation `J`, `S = −J T22ᵀ J` is quasi-upper-triangular,
 /// `Sᵀ = −J T22 J`, and `X = Y J` solves it for `C = −T12 J`.
-fn coupling(
+pub(crate) fn coupling(
     scale: f64,
     t11: MatRef<'_, f64>,
     t22: MatRef<'_, f64>,
     t12: MatRef<'_, f64>,
     par: Par,
+    describe: &dyn Fn(c64, c64) -> String,
 ) -> Result<(Mat<f64>, f64)> {
     let (k, u) = (t11.nrows(), t22.nrows());
     let (ls, lu) = (eigenvalues(t11), eigenvalues(t22));
@@ -241,19 +244,19 @@ fn coupling(
     for &x in &ls {
         for &w in &lu {
             if (x - w).norm() <= floor {
-                return Err(GramianError::Singular(describe_equal(x, w)));
+                return Err(GramianError::Singular(describe(x, w)));
             }
         }
     }
     let s = Mat::from_fn(u, u, |i, j| -t22[(u - 1 - j, u - 1 - i)]);
     let mut x = Mat::from_fn(k, u, |i, j| -t12[(i, u - 1 - j)]);
-    let describe = |lam: c64, mu: c64| describe_equal(lam, -mu.conj());
-    let rcond = triangular_sylvester(t11, s.as_ref(), x.as_mut(), par, &describe)?;
+    let flipped = |lam: c64, mu: c64| describe(lam, -mu.conj());
+    let rcond = triangular_sylvester(t11, s.as_ref(), x.as_mut(), par, &flipped)?;
     let y = Mat::from_fn(k, u, |i, j| x[(i, u - 1 - j)]);
     if !y.as_ref().is_all_finite() {
         return Err(GramianError::Singular(
-            "the coupling equation T11 Y − Y T22 = −T12 overflowed: the stable and \
-             unstable poles are too close to be decoupled"
+            "the coupling equation T11 Y − Y T22 = −T12 overflowed: the two groups of \
+             poles are too close to be decoupled"
                 .into(),
         ));
     }

@@ -10,6 +10,7 @@
 //! | [`minimal`] | balanced minimal realization of error systems for their H∞/L∞ norms | Tombs–Postlethwaite (1987), Glover (1984); `AB09AD`, `AB13DD` |
 //! | [`compensator`] | compensator reduction: the closed loop and its reduction error `E∞` on one Schur form | Enns (paper 002, Table IV.1); `SB16AD`, `AB13DD` |
 //! | [`route`] | the Gramian solver of the balancing family: certified sign function or Schur path, with fallback | Benner, Quintana-Ortí, Quintana-Ortí (2000); `AB09AD` |
+//! | [`modal`] | modal truncation: kept poles exact, selection by dominance, slowness, band or mask | MATLAB `modalsep` / `balred` modal, MORLAB `ml_ct_mt`, Varga (1995); `TB01KD` |
 //! | [`plant`] | plant order reduction as a fixed point `U = f(U)` (projection, weighted Gramian) | Enns (paper 002, Table IV.7) |
 
 pub mod balance;
@@ -17,6 +18,7 @@ pub mod compensator;
 pub mod decompose;
 pub mod hankel;
 pub mod minimal;
+pub mod modal;
 pub mod plant;
 pub mod route;
 pub mod weighted;
