@@ -13,6 +13,7 @@ from ._core import __version__
 from .compensator import compensator_reduction
 from .hankel import hankel_norm_approximation
 from .lqg import lqg_bt, lqg_characteristic_values
+from .modal import modal_truncation
 from .norms import h2_norm, hinf_norm
 from .plant import FixedPointWarning, plant_reduction
 from .reduction import Reduction, balanced_truncation, hsv, schur_bt, singular_perturbation
@@ -33,6 +34,7 @@ __all__ = [
     "schur_bt",
     "hankel_norm_approximation",
     "unstable_bt",
+    "modal_truncation",
     "frequency_weighted_bt",
     "shifted_bt",
     "additive_decomposition",

@@ -80,6 +80,13 @@ def compensator_error(
     plant: Sys, controller: Sys, reduced: Sys, schur: tuple[F, F], uncertainty: str,
     discrete: bool, tol: float,
 ) -> tuple[float, float]: ...
+def modal_truncation(
+    a: F, b: F, c: F, d: F, order: int | None, select: str, band: tuple[float, float] | None,
+    mask: list[bool] | None, match_dc: bool, discrete: bool,
+) -> tuple[
+    tuple[F, F, F, F], tuple[F, F], NDArray[np.complex128], list[bool], F,
+    tuple[float, float, float, float],
+]: ...
 
 class Balancer:
     def __init__(self, a: F, b: F, c: F, d: F, discrete: bool, solver: str = "schur") -> None: ...

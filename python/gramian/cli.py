@@ -23,6 +23,7 @@ _METHODS = {
     "shifted": ("shifted_bt", {}),
     "lqg": ("lqg_bt", {}),
     "fw": ("frequency_weighted_bt", {}),
+    "modal": ("modal_truncation", {}),
 }
 
 
@@ -135,7 +136,12 @@ def _reduce(args: argparse.Namespace) -> int:
     kwargs = {**kwargs, **weights}
     t0 = time.perf_counter()
     try:
-        red = getattr(gramian, name)(sys_full, args.order, tol=args.tol, **kwargs)
+        if args.method == "modal":  # no a-priori bound: order only
+            if args.tol is not None or args.order is None:
+                raise ValueError("--method modal needs --order (it has no error bound for --tol)")
+            red = gramian.modal_truncation(sys_full, args.order, **kwargs)
+        else:
+            red = getattr(gramian, name)(sys_full, args.order, tol=args.tol, **kwargs)
     except (ValueError, np.linalg.LinAlgError) as exc:
         return _fail(exc)
     elapsed = time.perf_counter() - t0
