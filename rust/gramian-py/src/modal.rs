@@ -2,8 +2,8 @@
 
 use crate::convert::{parallelism, to_numpy, view};
 use crate::errors::run;
-use gramian_core::mor::modal::{self, Select};
 use faer::c64;
+use gramian_core::mor::modal::{self, Select};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -50,7 +50,12 @@ fn modal_truncation<'py>(
             )))
         }
     };
-    let (av, bv, cv, dv) = (view(&a, "A")?, view(&b, "B")?, view(&c, "C")?, view(&d, "D")?);
+    let (av, bv, cv, dv) = (
+        view(&a, "A")?,
+        view(&b, "B")?,
+        view(&c, "C")?,
+        view(&d, "D")?,
+    );
     let r = run(py, || {
         modal::modal_truncation(
             av,

@@ -538,7 +538,14 @@ mod tests {
         }
         let v = random(n, n, rng);
         let vi = faer::linalg::solvers::DenseSolveCore::inverse(&v.partial_piv_lu());
-        (mul(mul(v.as_ref(), dm.as_ref(), Par::Seq).as_ref(), vi.as_ref(), Par::Seq), v)
+        (
+            mul(
+                mul(v.as_ref(), dm.as_ref(), Par::Seq).as_ref(),
+                vi.as_ref(),
+                Par::Seq,
+            ),
+            v,
+        )
     }
 
     #[test]
@@ -580,7 +587,11 @@ mod tests {
         kept.sort_by(f64::total_cmp);
         assert!((kept[0] + 1.0).abs() < 1e-10 && (kept[1] + 0.5).abs() < 1e-10);
         // Ti A T = A_r, Ti T = I.
-        let tat = mul(mul(one.ti.as_ref(), a.as_ref(), Par::Seq).as_ref(), one.t.as_ref(), Par::Seq);
+        let tat = mul(
+            mul(one.ti.as_ref(), a.as_ref(), Par::Seq).as_ref(),
+            one.t.as_ref(),
+            Par::Seq,
+        );
         assert!((tat.as_ref() - one.a.as_ref()).norm_l2() < 1e-10);
         let tt = mul(one.ti.as_ref(), one.t.as_ref(), Par::Seq);
         assert!((tt.as_ref() - Mat::<f64>::identity(2, 2)).norm_l2() < 1e-10);
@@ -608,7 +619,9 @@ mod tests {
         // The pair −0.1 ± 2i dominates (|Re λ| small): order 1 would split it.
         let err = run(Some(1), Select::Dominance).unwrap_err().to_string();
         assert!(err.contains("split the complex pair"), "{err}");
-        let err = run(None, Select::Mask(vec![true, false])).unwrap_err().to_string();
+        let err = run(None, Select::Mask(vec![true, false]))
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("one entry per pole"), "{err}");
         assert!(run(None, Select::Band(2.0, 1.0)).is_err());
         assert!(run(None, Select::Band(10.0, 20.0)).is_err());
@@ -622,10 +635,11 @@ mod tests {
         let (a, _) = system(&[-1.0, -2.0, -5.0], &[(-0.3, 1.0)], &mut rng);
         let (b, c) = (random(5, 2, &mut rng), random(2, 5, &mut rng));
         let d = random(2, 2, &mut rng);
-        let dc = |a: MatRef<'_, f64>, b: MatRef<'_, f64>, c: MatRef<'_, f64>, d: MatRef<'_, f64>| {
-            let x = a.partial_piv_lu().solve(b);
-            d - mul(c, x.as_ref(), Par::Seq)
-        };
+        let dc =
+            |a: MatRef<'_, f64>, b: MatRef<'_, f64>, c: MatRef<'_, f64>, d: MatRef<'_, f64>| {
+                let x = a.partial_piv_lu().solve(b);
+                d - mul(c, x.as_ref(), Par::Seq)
+            };
         let red = modal_truncation(
             a.as_ref(),
             b.as_ref(),
@@ -639,7 +653,12 @@ mod tests {
         )
         .unwrap();
         let g0 = dc(a.as_ref(), b.as_ref(), c.as_ref(), d.as_ref());
-        let gr0 = dc(red.a.as_ref(), red.b.as_ref(), red.c.as_ref(), red.d.as_ref());
+        let gr0 = dc(
+            red.a.as_ref(),
+            red.b.as_ref(),
+            red.c.as_ref(),
+            red.d.as_ref(),
+        );
         assert!((g0.as_ref() - gr0.as_ref()).norm_l2() < 1e-10 * g0.norm_l2());
     }
 
