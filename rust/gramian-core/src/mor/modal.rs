@@ -109,7 +109,8 @@ pub struct Modal {
     pub cond: f64,
     /// Separation estimate of the split's Sylvester equation (1 when a part is empty).
     pub rcond: f64,
-    /// Largest `‖Y‖_F` of the complete block diagonalization (dominance only, else 0).
+    /// Largest `‖Y‖_F` of the complete block diagonalization, or eigenvector
+    /// condition of a 2×2 block (dominance only, else 0).
     pub modal_coupling: f64,
 }
 
@@ -156,7 +157,9 @@ fn mul(a: MatRef<'_, f64>, b: MatRef<'_, f64>, par: Par) -> Mat<f64> {
 
 /// `‖R‖₂` of the residue of every diagonal block of the quasi-triangular `t`
 /// (standardized 2×2 blocks) for the system `(t, b, c)`, one value per block,
-/// and the largest coupling norm met; see the module docs. `c` (p×n) and `b`
+/// and the largest coupling norm met (including, for a 2×2 block, the condition
+/// `√(max(|β|,|γ|)/min(|β|,|γ|))` of its complex eigenvector basis, large for a
+/// nearly defective pair split by rounding into `λ ± iδ`); see the module docs. `c` (p×n) and `b`
 /// (n×m) are overwritten by their modal counterparts.
 pub fn modal_residue_norms(
     t: MatRef<'_, f64>,
@@ -170,13 +173,16 @@ pub fn modal_residue_norms(
     diagonalize(t, b.as_mut(), c.as_mut(), &list, 0, scale, par, &mut worst)?;
     let norms = list
         .iter()
-        .map(|blk| {
+        .map(|blk| -> f64 {
             let k = blk.start;
             if blk.size == 1 {
                 return c.as_ref().col(k).norm_l2() * b.as_ref().row(k).norm_l2();
             }
             let (beta, gamma) = (t[(k, k + 1)], t[(k + 1, k)]);
             let omega = (-beta * gamma).abs().sqrt();
+            // cond₂ of the eigenvector basis [v, v̄] of the block.
+            let (big, small) = (beta.abs().max(gamma.abs()), beta.abs().min(gamma.abs()));
+            worst = worst.max((big / small).sqrt());
             // ‖β c₀ + iω c₁‖ and ‖γ b₀ + iω b₁‖.
             let cv = (0..c.nrows())
                 .map(|i| (beta * c[(i, k)]).hypot(omega * c[(i, k + 1)]).powi(2))
