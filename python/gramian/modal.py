@@ -20,10 +20,15 @@ from .systems import StateSpace, as_statespace
 
 __all__ = ["modal_truncation"]
 
-#: Above this bound on cond₂(W) (the kept/discarded decoupling, or the largest
-#: coupling ‖Y‖_F of the complete block diagonalization behind the dominance
-#: measures) about ``log10(cond)`` digits are lost: a ``LinAlgWarning``.
+#: Above this bound on cond₂(W) of the kept/discarded decoupling about
+#: ``log10(cond)`` digits of the reduced B, C are lost: a ``LinAlgWarning``.
 COND_WARN = 1e8
+#: Above this ``modal_coupling`` (the largest ‖Y‖_F of the complete block
+#: diagonalization, or eigenvector condition of a 2×2 block) the residues of
+#: nearly coinciding poles are that many times larger than their sum (a nearly
+#: defective A, e.g. a Jordan block split by rounding into λ ± 1e-7): their
+#: dominance measures say nothing about their joint contribution, a ``LinAlgWarning``.
+MODAL_WARN = 1e6
 
 
 def _finite_float(x, what: str) -> float:
@@ -115,9 +120,11 @@ def modal_truncation(sys, order=None, *, select="dominance", match_dc=False) -> 
     Warns
     -----
     LinAlgWarning
-        When ``decoupling_cond`` or ``modal_coupling`` exceeds 1e8 (a nearly defective
-        ``A``, kept and discarded poles close together): about ``log10`` of it digits
-        are lost.
+        When ``decoupling_cond`` exceeds 1e8 (kept and discarded poles close together,
+        a nearly defective ``A`` split): about ``log10`` of it digits of the reduced
+        ``B``, ``C`` are lost; or when ``modal_coupling`` exceeds 1e6 (``'dominance'``
+        on a nearly defective ``A``: the residues of nearly coinciding poles are huge
+        and nearly cancel, so their measures are not meaningful one by one).
 
     Raises
     ------
@@ -166,7 +173,7 @@ def modal_truncation(sys, order=None, *, select="dominance", match_dc=False) -> 
             f"ill-conditioned modal split (cond(W) ≈ {cond:.1e}, ‖Y‖_F = {norm_y:.1e}): kept and "
             f"discarded poles are close or A is nearly defective; about {np.log10(cond):.0f} "
             "digits of the reduced B, C are lost")
-    if kind == "dominance" and coupling > COND_WARN:
+    if kind == "dominance" and coupling > MODAL_WARN:
         info["warnings"].append(
             f"ill-conditioned modal decomposition (largest coupling ‖Y‖_F ≈ {coupling:.1e}): A is "
             "nearly defective, its residues are large and nearly cancel, so the dominance "
