@@ -2,7 +2,7 @@
 
 ``python benches/bench_modal.py [--n 1000] [--order 20] [--repeat 3]``
 
-The problem: a random stable n-state system with real poles and lightly damped
+The problem: a random stable n-state system with ten real poles and lightly damped
 complex pairs behind a random (non-orthogonal) similarity, 2 inputs, 2 outputs.
 Times, interleaved and best of N: ``gramian.linalg.schur(A)`` (the floor every
 Schur-based modal method pays), ``modal_truncation(sys, order)`` with
@@ -22,7 +22,7 @@ from gramian import linalg as gl
 
 def problem(n: int, seed: int = 0) -> gramian.StateSpace:
     rng = np.random.default_rng(seed)
-    pairs = n // 4
+    pairs = n // 2 - 5  # ten real poles; order 20 then never splits a pair
     real = n - 2 * pairs
     j = np.zeros((n, n))
     j[np.arange(real), np.arange(real)] = -rng.uniform(0.1, 100.0, real)
@@ -52,10 +52,19 @@ def main(argv=None):
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args(argv)
     sys = problem(args.n)
+    def fit(select):
+        """`order`, or `order + 1` where `order` would split a complex pair."""
+        try:
+            gramian.modal_truncation(sys, args.order, select=select)
+            return args.order
+        except ValueError:
+            return args.order + 1
+
+    r_dom, r_slow = fit("dominance"), fit("slowest")
     sides = {
         "schur(A)": lambda: gl.schur(sys.A),
-        "modal dominance": lambda: gramian.modal_truncation(sys, args.order),
-        "modal slowest": lambda: gramian.modal_truncation(sys, args.order, select="slowest"),
+        f"dominance r={r_dom}": lambda: gramian.modal_truncation(sys, r_dom),
+        f"slowest r={r_slow}": lambda: gramian.modal_truncation(sys, r_slow, select="slowest"),
     }
     t = {k: [] for k in sides}
     for _ in range(args.repeat):  # interleaved
