@@ -575,7 +575,7 @@ mod tests {
         .unwrap();
         assert!(full.kept.iter().all(|&k| k));
         assert!(full.measures.iter().all(|x| x.is_finite() && *x > 0.0));
-        // Keeping 1 state: the largest measure among the real poles is kept.
+        // Keeping the two slowest states.
         let one = modal_truncation(
             a.as_ref(),
             b.as_ref(),
@@ -651,7 +651,7 @@ mod tests {
             b.as_ref(),
             c.as_ref(),
             d.as_ref(),
-            Some(2),
+            Some(3), // −1 and the pair −0.3 ± i (|λ| ≈ 1.04); 2 would split the pair
             &Select::Slowest,
             true,
             false,
