@@ -290,8 +290,8 @@ fn take_ranked(list: &[Block], rank: &[usize], order: usize, poles: &[c64]) -> R
                 order + 1
             )));
         }
-        for j in blk.start..blk.start + blk.size {
-            kept[j] = true;
+        for x in &mut kept[blk.start..blk.start + blk.size] {
+            *x = true;
         }
         taken += blk.size;
     }
