@@ -21,7 +21,17 @@
 //! with partial/diagonal pivoting, `B` block diagonal with 1×1 and 2×2 blocks)
 //! as `L⁻ᵀ B⁻¹ L⁻¹`: the factorization, the unit triangular inverse and the
 //! triangle of the symmetric product cost `(2n)³/3` flops each, `(2n)³` in all,
-//! half of an LU-based inverse (`2 (2n)³`).
+//! half of an LU-based inverse (`2 (2n)³`). The `O(n²)` work around them runs
+//! by columns in parallel: `B⁻¹ L⁻¹` in one pass, and the update of `Z`, its
+//! change, and the 1-norms of `Z_{k+1}` and `Z_k⁻¹` (for the condition check)
+//! in another (before: four sequential passes, 15% of a step single-threaded).
+//!
+//! Where the time goes (n = 800, one thread, process CPU time, under load):
+//! 11 steps of about 0.24 s (factorization 35%, triangular inverse 25%,
+//! triangular product 25%, the `O(n²)` passes 15%), 0.3 s for the reduction,
+//! the least-squares `X` and `rcond`, and 1.7 s in the driver after it (one
+//! Newton step: a Lyapunov solve of order n, 1.0 s; the closed-loop
+//! eigenvalues, 0.6 s; two residuals), of 4.7 s in all; SB02MD 7.3–8.7 s.
 //!
 //! * **Scaling** (Byers 1987): determinantal, `c_k = |det Z_k|^{1/2n}`
 //!   (`|det J| = 1`; `det B` is free from the factorization), while the relative
@@ -29,7 +39,12 @@
 //!   After the symplectic scaling of [`super::scaling`] `c_k` stays near 1; the
 //!   Frobenius scaling `√(‖Z_k‖_F / ‖Z_k⁻¹‖_F)` took the same 11 steps on the
 //!   benchmark CARE: the count is set by eigenvalues close to the axis relative
-//!   to their modulus, which no scalar scaling moves.
+//!   to their modulus, which no scalar scaling moves. Measured on its
+//!   eigenvalues (`|λ|` from 0.029 to 59, smallest `|Re λ| / |λ|` 0.054;
+//!   scalar Newton per eigenvalue, same stopping): no scaling 11 steps,
+//!   determinantal 11, Frobenius 11, the optimal `c = √(|λ|_max |λ|_min)` 9;
+//!   with that `c` from power-iteration estimates of `ρ(H)`, `ρ(H⁻¹)` (a
+//!   numpy prototype on the matrix) 11 again: no cheap scaling saves a step.
 //! * **Stopping** (early switch): after the step whose relative change is at
 //!   most [`SWITCH`] (`10⁻⁴`): the iterate it produced is within about the
 //!   square of that change (`10⁻⁸`) of `J S` (quadratic convergence), and the
@@ -85,6 +100,7 @@ use faer::linalg::matmul::triangular::{matmul as tri_matmul, BlockStructure};
 use faer::linalg::solvers::SolveLstsq;
 use faer::linalg::triangular_inverse::invert_unit_lower_triangular;
 use faer::{Accum, Mat, MatRef, Par};
+use rayon::prelude::*;
 
 /// Converged when the relative change of an iterate is at most this: the
 /// iterate it produced is then within about `SWITCH²` = 1e-8 of the limit
@@ -167,35 +183,38 @@ fn symmetric_inverse(z: MatRef<'_, f64>, par: Par) -> Option<PermutedInverse> {
             j += 1;
         }
     }
-    // L⁻¹ (unit lower; diagonal set to 1, strict upper zero).
+    // The block holding each row, for the column loop below.
+    let mut block_of_row = vec![0usize; n];
+    for (b, &(j, size, _)) in blocks.iter().enumerate() {
+        block_of_row[j..j + size].fill(b);
+    }
     let mut linv = Mat::<f64>::zeros(n, n);
     invert_unit_lower_triangular(linv.as_mut(), f.as_ref(), par);
     drop(f);
-    for i in 0..n {
-        linv[(i, i)] = 1.0;
-        for k in 0..i {
-            linv[(k, i)] = 0.0;
-        }
-    }
-    // M = B⁻¹ L⁻¹, lower triangle (the superdiagonal entries of the 2×2 blocks
-    // do not reach the lower triangle of L⁻ᵀ M).
+    // Column by column (in parallel): L⁻¹ made unit lower (diagonal 1, strict
+    // upper zero), then M = B⁻¹ L⁻¹, lower triangle (the superdiagonal entries
+    // of the 2×2 blocks do not reach the lower triangle of L⁻ᵀ M).
     let mut m = Mat::<f64>::zeros(n, n);
-    for c in 0..n {
-        for &(j, size, inv) in &blocks {
-            if j + size <= c {
-                continue;
-            }
-            if size == 1 {
-                m[(j, c)] = inv[0] * linv[(j, c)];
-            } else {
-                let (x0, x1) = (linv[(j, c)], linv[(j + 1, c)]);
-                if j >= c {
-                    m[(j, c)] = inv[0] * x0 + inv[1] * x1;
+    linv.par_col_iter_mut()
+        .zip(m.par_col_iter_mut())
+        .enumerate()
+        .with_min_len(chunk(n, par))
+        .for_each(|(c, (lc, mc))| {
+            let (lc, mc) = (contiguous(lc), contiguous(mc));
+            lc[..c].fill(0.0);
+            lc[c] = 1.0;
+            for &(j, size, inv) in &blocks[block_of_row[c]..] {
+                if size == 1 {
+                    mc[j] = inv[0] * lc[j];
+                } else {
+                    let (x0, x1) = (lc[j], lc[j + 1]);
+                    if j >= c {
+                        mc[j] = inv[0] * x0 + inv[1] * x1;
+                    }
+                    mc[j + 1] = inv[1] * x0 + inv[2] * x1;
                 }
-                m[(j + 1, c)] = inv[1] * x0 + inv[2] * x1;
             }
-        }
-    }
+        });
     let mut y = Mat::<f64>::zeros(n, n);
     tri_matmul(
         y.as_mut(),
@@ -240,6 +259,20 @@ fn mirror_lower(y: &mut Mat<f64>) {
     }
 }
 
+/// Columns per parallel task for a loop over the `n` columns of an order-`n`
+/// matrix: one task per thread of `par` (all in one with `Par::Seq`).
+fn chunk(n: usize, par: Par) -> usize {
+    n.div_ceil(par.degree().max(1)).max(1)
+}
+
+/// The entries of a column of a [`Mat`] as a slice.
+fn contiguous(col: faer::ColMut<'_, f64>) -> &mut [f64] {
+    // Unreachable `expect`: the columns of an owned `Mat` have unit row stride.
+    col.try_as_col_major_mut()
+        .expect("columns of an owned Mat are contiguous")
+        .as_slice_mut()
+}
+
 /// `J H` for `H = [A, −G; −Q, −Aᵀ]`: `[−Q, −Aᵀ; −A, G]`.
 fn j_hamiltonian(a: &Mat<f64>, g: &Mat<f64>, q: &Mat<f64>) -> Mat<f64> {
     let n = a.nrows();
@@ -249,6 +282,29 @@ fn j_hamiltonian(a: &Mat<f64>, g: &Mat<f64>, q: &Mat<f64>) -> Mat<f64> {
         (false, true) => -a[(i - n, j)],
         (false, false) => g[(i - n, j - n)],
     })
+}
+
+/// Sums over the columns of one update pass: `diff2`, `norm2` (squared
+/// Frobenius norms of the change and of the new iterate) add up; `z_abs`,
+/// `y_abs` (absolute column sums of the new iterate and of the inverse) are
+/// maximized, giving 1-norms.
+#[derive(Default, Clone, Copy)]
+struct ColumnSums {
+    diff2: f64,
+    norm2: f64,
+    z_abs: f64,
+    y_abs: f64,
+}
+
+impl ColumnSums {
+    fn merge(a: Self, b: Self) -> Self {
+        Self {
+            diff2: a.diff2 + b.diff2,
+            norm2: a.norm2 + b.norm2,
+            z_abs: a.z_abs.max(b.z_abs),
+            y_abs: a.y_abs.max(b.y_abs),
+        }
+    }
 }
 
 /// The converged `Z = J sign(H)` of `Z₀` (see the module documentation).
@@ -261,6 +317,7 @@ fn iterate(mut z: Mat<f64>, par: Par) -> Result<(Mat<f64>, SignReport)> {
         change: f64::INFINITY,
     };
     let mut scaling = true;
+    let mut z_norm1 = norm1(z.as_ref());
     loop {
         if report.iterations == MAX_ITER {
             return Err(GramianError::NoConvergence(format!(
@@ -280,11 +337,6 @@ fn iterate(mut z: Mat<f64>, par: Par) -> Result<(Mat<f64>, SignReport)> {
         let Some(inv) = symmetric_inverse(z.as_ref(), par) else {
             return Err(ill(0.0));
         };
-        let rcond = 1.0 / (norm1(z.as_ref()) * norm1(inv.y.as_ref()));
-        report.rcond = report.rcond.min(rcond);
-        if rcond.is_nan() || rcond < RCOND_MIN {
-            return Err(ill(rcond));
-        }
         let c = if scaling {
             (inv.logdet / n2 as f64).exp()
         } else {
@@ -294,24 +346,42 @@ fn iterate(mut z: Mat<f64>, par: Par) -> Result<(Mat<f64>, SignReport)> {
         // Z_{k+1} = (Z / c + c J Z⁻¹ J) / 2 in place, with
         // (J Z⁻¹ J)[i, j] = −t_i t_j Z⁻¹[σ(i), σ(j)] = −t_i t_j y[ρ(i), ρ(j)],
         // t = (1, …, 1, −1, …, −1), σ swapping the halves, ρ = perm ∘ σ.
+        // One pass, by columns in parallel, also gives ‖Z⁻¹‖₁ (the column sums
+        // of `y`, permuted) and the column sums of Z_{k+1} for the next rcond.
         let rho: Vec<usize> = (0..n2)
             .map(|i| inv.perm[if i < n { i + n } else { i - n }])
             .collect();
         let (hc, hi) = (0.5 / c, 0.5 * c);
-        let (mut diff2, mut norm2) = (0.0, 0.0);
-        for j in 0..n2 {
-            let yj = inv.y.col_as_slice(rho[j]);
-            let zj = z.col_as_slice_mut(j);
-            let tj = if j < n { hi } else { -hi };
-            for (i, zij) in zj.iter_mut().enumerate() {
-                let t = if i < n { -tj } else { tj };
-                let new = hc * *zij + t * yj[rho[i]];
-                diff2 += (new - *zij) * (new - *zij);
-                norm2 += new * new;
-                *zij = new;
-            }
-        }
+        let (rho, y) = (&rho, &inv.y);
+        let sums = z
+            .par_col_iter_mut()
+            .enumerate()
+            .with_min_len(chunk(n2, par))
+            .map(|(j, zj)| {
+                let yj = y.col_as_slice(rho[j]);
+                let tj = if j < n { hi } else { -hi };
+                let mut s = ColumnSums::default();
+                for (i, zij) in contiguous(zj).iter_mut().enumerate() {
+                    let t = if i < n { -tj } else { tj };
+                    let yij = yj[rho[i]];
+                    let new = hc * *zij + t * yij;
+                    s.diff2 += (new - *zij) * (new - *zij);
+                    s.norm2 += new * new;
+                    s.z_abs += new.abs();
+                    s.y_abs += yij.abs();
+                    *zij = new;
+                }
+                s
+            })
+            .reduce(ColumnSums::default, ColumnSums::merge);
         drop(inv);
+        let rcond = 1.0 / (z_norm1 * sums.y_abs);
+        z_norm1 = sums.z_abs;
+        report.rcond = report.rcond.min(rcond);
+        if rcond.is_nan() || rcond < RCOND_MIN {
+            return Err(ill(rcond));
+        }
+        let (diff2, norm2) = (sums.diff2, sums.norm2);
         let change = (diff2 / norm2).sqrt();
         let previous = report.change;
         report.change = change;
