@@ -99,7 +99,8 @@
 
 use crate::error::{require_shape, require_square, GramianError, Result};
 use crate::linalg::hammarling::require_finite;
-use faer::dyn_stack::{MemBuffer, MemStack};
+use crate::linalg::threads::PARALLEL_MIN_ORDER;
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::lu::partial_pivoting::{factor as lu, inverse as lu_inverse};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};
@@ -670,33 +671,82 @@ pub(crate) fn norm1(a: MatRef<'_, f64>) -> f64 {
 
 /// Column compression of `Z` (n×k): `Z = Q T`, `T = U Σ Vᵀ`, returns `Q U₁ Σ₁`
 /// with the singular values `σᵢ > tau σ₁` (n×0 for `Z = 0`).
-pub(crate) fn compress(z: Mat<f64>, tau: f64, par: Par) -> Result<Mat<f64>> {
+///
+/// In place and with `par` throughout: the QR factorization overwrites `Z`,
+/// the SVD of the small triangle computes no `V`, and `Q` is never formed (its
+/// Householder reflectors are applied to `[U₁ Σ₁; 0]`).
+pub(crate) fn compress(mut z: Mat<f64>, tau: f64, par: Par) -> Result<Mat<f64>> {
+    use faer::linalg::householder::{
+        apply_block_householder_sequence_on_the_left_in_place_scratch as apply_scratch,
+        apply_block_householder_sequence_on_the_left_in_place_with_conj as apply_q,
+    };
+    use faer::linalg::qr::no_pivoting::factor::{
+        qr_in_place, qr_in_place_scratch, recommended_block_size,
+    };
+    use faer::linalg::svd::{svd, svd_scratch, ComputeSvdVectors};
     let (n, k) = z.shape();
     if n == 0 || k == 0 {
         return Ok(Mat::zeros(n, 0));
     }
-    let qr = z.qr();
-    let t = qr.thin_R();
-    let svd = t.thin_svd().map_err(|_| {
+    let size = n.min(k);
+    let svd_par = if size < PARALLEL_MIN_ORDER { Par::Seq } else { par };
+    let block = recommended_block_size::<f64>(n, k);
+    let mut coeff = Mat::<f64>::zeros(block, size);
+    let mut mem = MemBuffer::new(StackReq::any_of(&[
+        qr_in_place_scratch::<f64>(n, k, block, par, Default::default()),
+        svd_scratch::<f64>(
+            size,
+            k,
+            ComputeSvdVectors::Thin,
+            ComputeSvdVectors::No,
+            svd_par,
+            Default::default(),
+        ),
+        apply_scratch::<f64>(n, block, size),
+    ]));
+    qr_in_place(
+        z.as_mut(),
+        coeff.as_mut(),
+        par,
+        MemStack::new(&mut mem),
+        Default::default(),
+    );
+    // T: the upper trapezoid of the first `size` rows (the reflectors below).
+    let t = Mat::<f64>::from_fn(size, k, |i, j| if i <= j { z[(i, j)] } else { 0.0 });
+    let mut sv = faer::Col::<f64>::zeros(size);
+    let mut u = Mat::<f64>::zeros(size, size);
+    svd(
+        t.as_ref(),
+        sv.as_diagonal_mut(),
+        Some(u.as_mut()),
+        None,
+        svd_par,
+        MemStack::new(&mut mem),
+        Default::default(),
+    )
+    .map_err(|_| {
         GramianError::NoConvergence(
             "sign iteration: the SVD in the factor compression did not converge".into(),
         )
     })?;
-    let sv = svd.S().column_vector();
     let top = sv[0];
-    let keep = (0..sv.nrows())
+    let keep = (0..size)
         .take_while(|&i| top > 0.0 && sv[i] > tau * top)
         .count();
-    let q = qr.compute_thin_Q();
-    let us = Mat::<f64>::from_fn(t.nrows(), keep, |i, j| svd.U()[(i, j)] * sv[j]);
+    // [U₁ Σ₁; 0], then Q applied in place.
     let mut out = Mat::<f64>::zeros(n, keep);
-    matmul(
+    for j in 0..keep {
+        for i in 0..size {
+            out[(i, j)] = u[(i, j)] * sv[j];
+        }
+    }
+    apply_q(
+        z.as_ref().subcols(0, size),
+        coeff.as_ref(),
+        faer::Conj::No,
         out.as_mut(),
-        Accum::Replace,
-        q.as_ref(),
-        us.as_ref(),
-        1.0,
         par,
+        MemStack::new(&mut mem),
     );
     Ok(out)
 }
@@ -739,8 +789,8 @@ pub(crate) fn lyapunov_residual(
                 f[(i, j - 2 * k)]
             }
         });
-        let qr = mmat.qr();
-        let t = qr.thin_R();
+        let t = triangle_of_qr(mmat, par);
+        let t = t.as_ref();
         // T J Tᵀ = T₁ T₂ᵀ + T₂ T₁ᵀ + T₃ T₃ᵀ.
         let (t1, t2, t3) = (t.subcols(0, k), t.subcols(k, k), t.subcols(2 * k, m));
         let mut s = Mat::<f64>::zeros(t.nrows(), t.nrows());
@@ -763,6 +813,36 @@ pub(crate) fn lyapunov_residual(
         s.norm_l2()
     };
     res / scale
+}
+
+/// The triangle `T` (w×w) of the thin QR factorization `M = Q T` (`M` n×w,
+/// `n ≥ w`), in place and with `par`; `Q` is not formed.
+fn triangle_of_qr(mut m: Mat<f64>, par: Par) -> Mat<f64> {
+    use faer::linalg::qr::no_pivoting::factor::{
+        qr_in_place, qr_in_place_scratch, recommended_block_size,
+    };
+    let (n, w) = m.shape();
+    let size = n.min(w);
+    if size == 0 {
+        return Mat::zeros(size, w);
+    }
+    let block = recommended_block_size::<f64>(n, w);
+    let mut coeff = Mat::<f64>::zeros(block, size);
+    let mut mem = MemBuffer::new(qr_in_place_scratch::<f64>(
+        n,
+        w,
+        block,
+        par,
+        Default::default(),
+    ));
+    qr_in_place(
+        m.as_mut(),
+        coeff.as_mut(),
+        par,
+        MemStack::new(&mut mem),
+        Default::default(),
+    );
+    Mat::<f64>::from_fn(size, w, |i, j| if i <= j { m[(i, j)] } else { 0.0 })
 }
 
 #[cfg(test)]
