@@ -689,7 +689,11 @@ pub(crate) fn compress(mut z: Mat<f64>, tau: f64, par: Par) -> Result<Mat<f64>> 
         return Ok(Mat::zeros(n, 0));
     }
     let size = n.min(k);
-    let svd_par = if size < PARALLEL_MIN_ORDER { Par::Seq } else { par };
+    let svd_par = if size < PARALLEL_MIN_ORDER {
+        Par::Seq
+    } else {
+        par
+    };
     let block = recommended_block_size::<f64>(n, k);
     let mut coeff = Mat::<f64>::zeros(block, size);
     let mut mem = MemBuffer::new(StackReq::any_of(&[
