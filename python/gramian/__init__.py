@@ -11,6 +11,7 @@ from . import exceptions, linalg
 from ._backend import scipy_backend
 from ._core import __version__
 from .compensator import compensator_reduction
+from .dominant import dominant_pole_truncation
 from .hankel import hankel_norm_approximation
 from .lqg import lqg_bt, lqg_characteristic_values
 from .norms import h2_norm, hinf_norm
@@ -31,6 +32,7 @@ __all__ = [
     "balanced_truncation",
     "singular_perturbation",
     "schur_bt",
+    "dominant_pole_truncation",
     "hankel_norm_approximation",
     "unstable_bt",
     "frequency_weighted_bt",

@@ -5,6 +5,7 @@ mod balance;
 mod compensator;
 mod convert;
 mod decompose;
+mod dominant;
 mod errors;
 mod interconnect;
 mod linalg;
@@ -25,6 +26,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     riccati::register(m)?;
     systems::register(m)?;
     decompose::register(m)?;
+    dominant::register(m)?;
     interconnect::register(m)?;
     weighted::register(m)?;
     plant::register(m)?;

@@ -4,6 +4,7 @@
 //! | module | method | paper / SLICOT counterpart |
 //! | --- | --- | --- |
 //! | [`balance`] | Hankel singular values; square-root, balancing-free and Schur balanced truncation; singular perturbation | Moore (1981), Tombs–Postlethwaite (1987), Varga (1991), Safonov–Chiang (1989); `AB09AD`, `AB09BD` |
+//! | [`dominant`] | dominant-pole truncation in the Schur basis with pole retention | paper 003 (Minh–Takaba 2011), Algorithms 2.3.1–2.3.2 |
 //! | [`hankel`] | Glover's optimal Hankel-norm approximation | Glover (1984); `AB09CD` |
 //! | [`decompose`] | stable/antistable additive decomposition | Enns (paper 002, ch. III); `TB01KD` |
 //! | [`weighted`] | frequency-weighted balanced truncation (Enns, enhanced, Wang–Sreeram–Liu) | Enns (paper 002, Table III.1), Varga–Anderson (2003), Wang–Sreeram–Liu (1999); `AB09ID` |
@@ -15,6 +16,7 @@
 pub mod balance;
 pub mod compensator;
 pub mod decompose;
+pub mod dominant;
 pub mod hankel;
 pub mod minimal;
 pub mod plant;
