@@ -31,9 +31,15 @@ fn dominant_pole_truncation<'py>(
 ) -> PyResult<DominantPy<'py>> {
     let (av, bv, cv) = (view(&a, "A")?, view(&b, "B")?, view(&c, "C")?);
     let par = parallelism(av.nrows());
-    let red = run(py, || dominant::dominant_pole_truncation(av, bv, cv, order, par))?;
+    let red = run(py, || {
+        dominant::dominant_pole_truncation(av, bv, cv, order, par)
+    })?;
     Ok((
-        (to_numpy(py, &red.a), to_numpy(py, &red.b), to_numpy(py, &red.c)),
+        (
+            to_numpy(py, &red.a),
+            to_numpy(py, &red.b),
+            to_numpy(py, &red.c),
+        ),
         (to_numpy(py, &red.v), to_numpy(py, &red.w)),
         PyArray1::from_vec(py, red.dominance),
         red.sizes,
