@@ -23,6 +23,7 @@ _METHODS = {
     "shifted": ("shifted_bt", {}),
     "lqg": ("lqg_bt", {}),
     "fw": ("frequency_weighted_bt", {}),
+    "dominant": ("dominant_pole_truncation", {}),
 }
 
 
@@ -91,6 +92,8 @@ def _plot_suffixes() -> tuple[str, ...]:
 
 def _check_request(args: argparse.Namespace, n: int) -> None:
     """Every user error of ``gramian reduce`` that can be seen before reducing."""
+    if args.tol is not None and args.method == "dominant":
+        raise ValueError("--tol: --method dominant takes --order only")
     if args.order is not None and args.order > n:
         raise ValueError(f"--order {args.order}: the model has only {n} states (use 0 … {n})")
     if args.out:
@@ -135,7 +138,9 @@ def _reduce(args: argparse.Namespace) -> int:
     kwargs = {**kwargs, **weights}
     t0 = time.perf_counter()
     try:
-        red = getattr(gramian, name)(sys_full, args.order, tol=args.tol, **kwargs)
+        if args.tol is not None:  # methods without tol= (dominant) reject it here
+            kwargs["tol"] = args.tol
+        red = getattr(gramian, name)(sys_full, args.order, **kwargs)
     except (ValueError, np.linalg.LinAlgError) as exc:
         return _fail(exc)
     elapsed = time.perf_counter() - t0
