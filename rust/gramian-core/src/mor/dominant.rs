@@ -515,3 +515,59 @@ fn gram(x: MatRef<'_, f64>) -> [[f64; 2]; 2] {
     let off = dot(0, 1);
     [[dot(0, 0), off], [off, dot(1, 1)]]
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A diagonal system with residues 1 at −1, −2, −50 and a pair at −3 ± 4i:
+    /// the kept poles are original poles, the reduced observability Gramian is
+    /// `I`, and the pair rule refuses an order that would split the pair.
+    #[test]
+    fn keeps_poles_and_refuses_split_pairs() {
+        let a = Mat::from_fn(5, 5, |i, j| match (i, j) {
+            (0, 0) => -1.0,
+            (1, 1) => -2.0,
+            (2, 2) | (3, 3) => -3.0,
+            (2, 3) => 4.0,
+            (3, 2) => -4.0,
+            (4, 4) => -50.0,
+            _ => 0.0,
+        });
+        let b = Mat::from_fn(5, 1, |_, _| 1.0);
+        let c = Mat::from_fn(1, 5, |_, _| 1.0);
+        for order in 0..=5 {
+            let red = dominant_pole_truncation(a.as_ref(), b.as_ref(), c.as_ref(), order, Par::Seq)
+                .unwrap();
+            assert_eq!(red.a.nrows(), order);
+            for ev in eigenvalues(red.a.as_ref()) {
+                let hit = [
+                    (-1.0, 0.0),
+                    (-2.0, 0.0),
+                    (-3.0, 4.0),
+                    (-3.0, -4.0),
+                    (-50.0, 0.0),
+                ]
+                .iter()
+                .any(|&(re, im)| (ev.re - re).abs() + (ev.im - im).abs() < 1e-10);
+                assert!(hit, "{ev}");
+            }
+            // A_rᵀ + A_r + C_rᵀ C_r = 0
+            for i in 0..order {
+                for j in 0..order {
+                    let s = red.a[(i, j)] + red.a[(j, i)] + red.c[(0, i)] * red.c[(0, j)];
+                    assert!(s.abs() < 1e-10, "{s}");
+                }
+            }
+        }
+        let only_pairs = a.as_ref().submatrix(2, 2, 2, 2).to_owned();
+        let err = dominant_pole_truncation(
+            only_pairs.as_ref(),
+            b.as_ref().subrows(0, 2),
+            c.as_ref().subcols(0, 2),
+            1,
+            Par::Seq,
+        );
+        assert!(matches!(err, Err(GramianError::InvalidInput(_))));
+    }
+}
