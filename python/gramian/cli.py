@@ -24,7 +24,11 @@ _METHODS = {
     "lqg": ("lqg_bt", {}),
     "fw": ("frequency_weighted_bt", {}),
     "modal": ("modal_truncation", {}),
+    "dominant": ("dominant_pole_truncation", {}),
 }
+
+#: Methods without an a-priori error bound: ``--order`` only, no ``--tol``.
+_ORDER_ONLY = ("modal", "dominant")
 
 
 def _load(model: str):
@@ -92,6 +96,9 @@ def _plot_suffixes() -> tuple[str, ...]:
 
 def _check_request(args: argparse.Namespace, n: int) -> None:
     """Every user error of ``gramian reduce`` that can be seen before reducing."""
+    if args.method in _ORDER_ONLY and (args.tol is not None or args.order is None):
+        raise ValueError(f"--method {args.method} takes --order only (it has no a-priori error "
+                         "bound for --tol)")
     if args.order is not None and args.order > n:
         raise ValueError(f"--order {args.order}: the model has only {n} states (use 0 … {n})")
     if args.out:
@@ -136,12 +143,9 @@ def _reduce(args: argparse.Namespace) -> int:
     kwargs = {**kwargs, **weights}
     t0 = time.perf_counter()
     try:
-        if args.method == "modal":  # no a-priori bound: order only
-            if args.tol is not None or args.order is None:
-                raise ValueError("--method modal needs --order (it has no error bound for --tol)")
-            red = gramian.modal_truncation(sys_full, args.order, **kwargs)
-        else:
-            red = getattr(gramian, name)(sys_full, args.order, tol=args.tol, **kwargs)
+        if args.tol is not None:  # the _ORDER_ONLY methods take no tol= (rejected above)
+            kwargs["tol"] = args.tol
+        red = getattr(gramian, name)(sys_full, args.order, **kwargs)
     except (ValueError, np.linalg.LinAlgError) as exc:
         return _fail(exc)
     elapsed = time.perf_counter() - t0
