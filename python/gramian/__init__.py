@@ -10,6 +10,7 @@ returns a :class:`Reduction`.
 from . import exceptions, linalg
 from ._backend import scipy_backend
 from ._core import __version__
+from .bilinear import BilinearSystem, StateAffine, bilinear_bt, state_affine_bt
 from .compensator import compensator_reduction
 from .hankel import hankel_norm_approximation
 from .lqg import lqg_bt, lqg_characteristic_values
@@ -44,6 +45,10 @@ __all__ = [
     "weighted_error",
     "compensator_reduction",
     "plant_reduction",
+    "StateAffine",
+    "BilinearSystem",
+    "state_affine_bt",
+    "bilinear_bt",
     "FixedPointWarning",
     "linalg",
     "exceptions",

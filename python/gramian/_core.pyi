@@ -94,3 +94,11 @@ class Balancer:
     def hankel_norm(
         self, order: int
     ) -> tuple[tuple[F, F, F, F, None, None], float, int, F, list[float], float, float]: ...
+def solve_generalized_stein_real(
+    a: F, n_list: list[F], q: F, trans: bool = False, tol: float | None = None,
+    max_iter: int | None = None,
+) -> tuple[F, dict[str, Any]]: ...
+def solve_generalized_lyapunov_real(
+    a: F, n_list: list[F], q: F, trans: bool = False, tol: float | None = None,
+    max_iter: int | None = None,
+) -> tuple[F, dict[str, Any]]: ...

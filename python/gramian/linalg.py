@@ -597,3 +597,129 @@ def solve_discrete_are(a, b, q, r, e=None, s=None, balanced=True):
     """
     kernels = (_core.solve_discrete_are_real, _core.solve_discrete_are_complex)
     return _solve_are(kernels, a, b, q, r, e, s, balanced, continuous=False)
+
+
+# --- generalized (bilinear / state-affine) Gramian equations (issue 12) -----------------
+
+
+def _generalized_inputs(a, n_list, q):
+    """Validated float64 ``(A, [Nᵢ], Q)`` of a generalized Gramian equation."""
+    a1 = as_matrix(a, "a", allow_complex=False)
+    n = require_square(a1, "a")
+    if isinstance(n_list, np.ndarray) and n_list.ndim == 2:
+        raise ValueError("n_list must be a list of (M, M) arrays, got one 2-D array: wrap it in a list")
+    try:
+        items = list(n_list)
+    except TypeError:
+        raise ValueError(f"n_list must be a list of (M, M) arrays, got {type(n_list).__name__}") from None
+    ns = []
+    for i, m in enumerate(items):
+        mi = as_matrix(m, f"n_list[{i}]", allow_complex=False)
+        if mi.shape != (n, n):
+            raise ValueError(f"n_list[{i}] must have the shape {(n, n)} of a, got {mi.shape}")
+        ns.append(mi)
+    q1 = as_matrix(q, "q", allow_complex=False)
+    if q1.shape != (n, n):
+        raise ValueError(f"q must have the shape {(n, n)} of a, got {q1.shape}")
+    if not np.allclose(q1, q1.T, rtol=0.0, atol=1e-12 * max(np.abs(q1).max(initial=0.0), 1e-300)):
+        raise ValueError("q must be symmetric (the generalized Gramian equations are solved for symmetric Q)")
+    return a1, ns, q1
+
+
+def solve_generalized_stein(a, n_list, q, *, trans=False, tol=None, max_iter=None, return_info=False):
+    """Solve the generalized Stein equation ``A X Aᵀ + Σᵢ Nᵢ X Nᵢᵀ − X + Q = 0``.
+
+    The Gramian equation of discrete-time bilinear and state-affine systems
+    (Al-Baiyat's eqs. (7) and (8)). Solved in Rust by a fixed-point iteration
+    ``X_{k+1} = L⁻¹(Q + Σ Nᵢ X_k Nᵢᵀ)`` with the ordinary Stein operator
+    ``L(X) = X − A X Aᵀ`` on one real Schur form of `A`; no n²×n² matrix is formed.
+
+    Parameters
+    ----------
+    a : (M, M) array_like
+        Real; its spectral radius must be < 1.
+    n_list : list of (M, M) array_like
+        The bilinear terms ``Nᵢ`` (may be empty: the ordinary Stein equation).
+    q : (M, M) array_like
+        Real symmetric right-hand side.
+    trans : bool, optional
+        Solve ``Aᵀ X A + Σᵢ Nᵢᵀ X Nᵢ − X + Q = 0`` instead (observability form).
+    tol : float, optional
+        Relative residual ``‖R‖_F / (‖Q‖_F + ‖X‖_F)`` of the full equation at
+        which the iteration stops (default 1e-13).
+    max_iter : int, optional
+        Most fixed-point steps (default 20000).
+    return_info : bool, optional
+        Also return a dict with ``iterations``, ``residual`` (the relative residual
+        reached), ``spectral_radius`` (estimate of ρ(L⁻¹Π), the contraction factor)
+        and ``power_steps``.
+
+    Returns
+    -------
+    x : (M, M) ndarray
+        The symmetric solution.
+    info : dict
+        Only with ``return_info=True``.
+
+    Raises
+    ------
+    ValueError
+        For wrong shapes, list entries or NaN/Inf, a non-symmetric `q`, and
+        (:class:`~gramian.exceptions.UnstableSystemError`) when no solution exists:
+        ``ρ(A) ≥ 1`` or the operator ``W ↦ A W Aᵀ + Σ Nᵢ W Nᵢᵀ`` has spectral radius
+        ≥ 1 (the message quotes the estimate of ρ(L⁻¹Π), which is < 1 exactly when
+        that operator's spectral radius is, for stable A).
+    ConvergenceError
+        A :class:`numpy.linalg.LinAlgError`: the residual stalls above `tol`.
+    """
+    a1, ns, q1 = _generalized_inputs(a, n_list, q)
+    x, info = _core.solve_generalized_stein_real(a1, ns, q1, bool(trans), tol, max_iter)
+    return (x, info) if return_info else x
+
+
+def solve_generalized_lyapunov(a, n_list, q, *, trans=False, tol=None, max_iter=None, return_info=False):
+    """Solve the generalized Lyapunov equation ``A X + X Aᵀ + Σᵢ Nᵢ X Nᵢᵀ + Q = 0``.
+
+    The Gramian equation of continuous-time bilinear systems
+    ``x' = A x + Σ u_k N_k x + B u`` (``Q = B Bᵀ``). Note the sign convention
+    ``+ Q = 0`` (Gramian form), unlike :func:`solve_continuous_lyapunov`.
+    Solved by the fixed-point iteration ``X_{k+1} = L⁻¹(Q + Σ Nᵢ X_k Nᵢᵀ)``,
+    ``L(X) = −(A X + X Aᵀ)``, on one real Schur form of `A`.
+
+    Parameters
+    ----------
+    a : (M, M) array_like
+        Real, stable (eigenvalues in the open left half-plane).
+    n_list : list of (M, M) array_like
+    q : (M, M) array_like
+        Real symmetric.
+    trans : bool, optional
+        Solve ``Aᵀ X + X A + Σᵢ Nᵢᵀ X Nᵢ + Q = 0`` instead (observability form).
+    tol : float, optional
+        Relative residual ``‖R‖_F / (‖Q‖_F + 2‖A‖_F ‖X‖_F)`` at which the
+        iteration stops (default 1e-13).
+    max_iter : int, optional
+    return_info : bool, optional
+        As in :func:`solve_generalized_stein`.
+
+    Returns
+    -------
+    x : (M, M) ndarray
+    info : dict
+        Only with ``return_info=True``.
+
+    Raises
+    ------
+    ValueError
+        As :func:`solve_generalized_stein`; no solution exists when the operator
+        ``X ↦ A X + X Aᵀ + Σ Nᵢ X Nᵢᵀ`` is not stable (equivalently, for stable A,
+        ρ(L⁻¹Π) ≥ 1, whose estimate the message quotes).
+    ConvergenceError
+        The residual stalls above `tol`.
+    """
+    a1, ns, q1 = _generalized_inputs(a, n_list, q)
+    x, info = _core.solve_generalized_lyapunov_real(a1, ns, q1, bool(trans), tol, max_iter)
+    return (x, info) if return_info else x
+
+
+__all__ += ["solve_generalized_stein", "solve_generalized_lyapunov"]

@@ -6,6 +6,7 @@ mod compensator;
 mod convert;
 mod decompose;
 mod errors;
+mod generalized;
 mod interconnect;
 mod linalg;
 mod plant;
@@ -32,5 +33,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     compensator::register(m)?;
     sign::register(m)?;
     smith::register(m)?;
+    generalized::register(m)?;
     balance::register(m)
 }

@@ -12,11 +12,13 @@
 //! | [`riccati`] | continuous and discrete algebraic Riccati equations | `SB02MD`, `SB02OD` |
 //! | [`sign`] | both Gramian factors by the matrix sign function (no Schur form) | MORLAB `ml_lyap_sgn` |
 //! | [`smith`] | both discrete-time Gramian factors by the squared Smith iteration (no Schur form) | MORLAB `ml_dlyap_smith` |
+//! | [`generalized`] | bilinear / state-affine Gramians `A X Aᵀ + Σ Nᵢ X Nᵢᵀ − X + Q = 0` and the Lyapunov analogue | M-M.E.S.S. bilinear Gramians, Al-Baiyat eqs. (7)/(8) |
 //! | [`hamiltonian`] | eigenvalues of real Hamiltonian matrices | `MB03XD` |
 //! | [`threads`] | the thread-count policy (sequential below an order) | — |
 //!
 //! Nothing here calls upward into [`crate::systems`] or [`crate::mor`].
 
+pub mod generalized;
 pub mod hamiltonian;
 pub mod hammarling;
 pub mod lyapunov;
