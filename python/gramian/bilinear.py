@@ -318,8 +318,9 @@ def _balance(wr, wo, order, tol, info):
     lr, lo = _factor(wr), _factor(wo)
     u, s, vt = np.linalg.svd(lo.T @ lr)
     info.setdefault("warnings", [])
-    positive = s > s[0] * 1e3 * np.finfo(float).eps * len(s) if s.size else s
-    max_order = int(np.count_nonzero(positive))
+    # values at rounding level of σ₁ carry no information: cap the order there
+    floor = s[0] * 1e3 * np.finfo(float).eps * len(s) if s.size else 0.0
+    max_order = int(np.count_nonzero(s > floor))
     r = select_order(s, order, tol, lambda v, k: 2.0 * float(np.sum(v[k:])), max_order=max_order, info=info)
     if r == 0:
         return s, np.zeros((len(s), 0)), np.zeros((0, len(s)))

@@ -64,7 +64,13 @@ fn rel(x: &Mat<f64>, y: &Mat<f64>) -> f64 {
     (x - y).norm_l2() / y.norm_l2()
 }
 
-fn case(rng: &mut StdRng, k: usize, l: usize, sa: f64, sn: f64) -> (Mat<f64>, Vec<Mat<f64>>, Mat<f64>) {
+fn case(
+    rng: &mut StdRng,
+    k: usize,
+    l: usize,
+    sa: f64,
+    sn: f64,
+) -> (Mat<f64>, Vec<Mat<f64>>, Mat<f64>) {
     let a = scaled(&randn(rng, k, k), sa / (k as f64).sqrt());
     let n: Vec<Mat<f64>> = (0..l)
         .map(|_| scaled(&randn(rng, k, k), sn / (k as f64).sqrt()))
@@ -81,15 +87,15 @@ fn stein_matches_kronecker_solve() {
         let (a, n, q) = case(&mut rng, k, l, 0.5, 0.3);
         let refs: Vec<MatRef<'_, f64>> = n.iter().map(|m| m.as_ref()).collect();
         let opts = GeneralizedOptions::default();
-        let s = solve_generalized_stein(a.as_ref(), &refs, q.as_ref(), false, &opts, Par::Seq)
-            .unwrap();
+        let s =
+            solve_generalized_stein(a.as_ref(), &refs, q.as_ref(), false, &opts, Par::Seq).unwrap();
         assert!(s.residual <= 1e-13, "residual {}", s.residual);
         assert!(rel(&s.x, &kron_stein(&a, &n, &q)) < 1e-11);
         // transposed form = plain form of the transposes
         let at = a.transpose().to_owned();
         let nt: Vec<Mat<f64>> = n.iter().map(|m| m.transpose().to_owned()).collect();
-        let st = solve_generalized_stein(a.as_ref(), &refs, q.as_ref(), true, &opts, Par::Seq)
-            .unwrap();
+        let st =
+            solve_generalized_stein(a.as_ref(), &refs, q.as_ref(), true, &opts, Par::Seq).unwrap();
         assert!(rel(&st.x, &kron_stein(&at, &nt, &q)) < 1e-11);
     }
 }
@@ -117,7 +123,9 @@ fn no_n_terms_is_the_ordinary_stein_equation() {
     let (a, _, q) = case(&mut rng, 12, 0, 0.8, 0.0);
     let opts = GeneralizedOptions::default();
     let s = solve_generalized_stein(a.as_ref(), &[], q.as_ref(), false, &opts, Par::Seq).unwrap();
-    let x = solve_discrete_lyapunov_real(a.as_ref(), q.as_ref(), Par::Seq).unwrap().x;
+    let x = solve_discrete_lyapunov_real(a.as_ref(), q.as_ref(), Par::Seq)
+        .unwrap()
+        .x;
     assert_eq!(s.iterations, 1);
     assert_eq!(s.spectral_radius, 0.0);
     assert!(rel(&s.x, &x) < 1e-14);
@@ -130,19 +138,43 @@ fn spectral_radius_estimate_and_refusal() {
     let n = Mat::from_fn(1, 1, |_, _| 0.7);
     let q = Mat::from_fn(1, 1, |_, _| 1.0);
     let opts = GeneralizedOptions::default();
-    let s = solve_generalized_stein(a.as_ref(), &[n.as_ref()], q.as_ref(), false, &opts, Par::Seq)
-        .unwrap();
+    let s = solve_generalized_stein(
+        a.as_ref(),
+        &[n.as_ref()],
+        q.as_ref(),
+        false,
+        &opts,
+        Par::Seq,
+    )
+    .unwrap();
     assert!((s.spectral_radius - 0.49 / 0.64).abs() < 1e-14);
     assert!((s.x[(0, 0)] - 1.0 / (1.0 - 0.36 - 0.49)).abs() < 1e-12);
     // a² + n² > 1 with |a| < 1: A stable, the operator not a contraction
     let n = Mat::from_fn(1, 1, |_, _| 0.9);
-    let err = solve_generalized_stein(a.as_ref(), &[n.as_ref()], q.as_ref(), false, &opts, Par::Seq)
-        .unwrap_err();
-    assert!(matches!(err, GramianError::NotStable(ref m) if m.contains("1.265625")), "{err}");
+    let err = solve_generalized_stein(
+        a.as_ref(),
+        &[n.as_ref()],
+        q.as_ref(),
+        false,
+        &opts,
+        Par::Seq,
+    )
+    .unwrap_err();
+    assert!(
+        matches!(err, GramianError::NotStable(ref m) if m.contains("1.265625")),
+        "{err}"
+    );
     // unstable A
     let a = Mat::from_fn(1, 1, |_, _| 1.5);
-    let err = solve_generalized_stein(a.as_ref(), &[n.as_ref()], q.as_ref(), false, &opts, Par::Seq)
-        .unwrap_err();
+    let err = solve_generalized_stein(
+        a.as_ref(),
+        &[n.as_ref()],
+        q.as_ref(),
+        false,
+        &opts,
+        Par::Seq,
+    )
+    .unwrap_err();
     assert!(matches!(err, GramianError::NotStable(_)));
 }
 
@@ -154,8 +186,15 @@ fn slow_but_valid_case_converges() {
     let n = Mat::from_fn(2, 2, |i, j| if i == j { s } else { 0.0 });
     let q = Mat::<f64>::identity(2, 2);
     let opts = GeneralizedOptions::default();
-    let r = solve_generalized_stein(a.as_ref(), &[n.as_ref()], q.as_ref(), false, &opts, Par::Seq)
-        .unwrap();
+    let r = solve_generalized_stein(
+        a.as_ref(),
+        &[n.as_ref()],
+        q.as_ref(),
+        false,
+        &opts,
+        Par::Seq,
+    )
+    .unwrap();
     assert!((r.spectral_radius - 0.98).abs() < 1e-10);
     let exact = 1.0 / (1.0 - 0.25 - s * s);
     assert!((r.x[(0, 0)] - exact).abs() < 1e-11 * exact);
@@ -168,18 +207,25 @@ fn bad_input_is_refused() {
     let q = Mat::<f64>::identity(3, 3);
     let n = Mat::<f64>::zeros(2, 2);
     let opts = GeneralizedOptions::default();
-    let e = solve_generalized_stein(a.as_ref(), &[n.as_ref()], q.as_ref(), false, &opts, Par::Seq)
-        .unwrap_err();
+    let e = solve_generalized_stein(
+        a.as_ref(),
+        &[n.as_ref()],
+        q.as_ref(),
+        false,
+        &opts,
+        Par::Seq,
+    )
+    .unwrap_err();
     assert!(matches!(e, GramianError::InvalidInput(ref m) if m.contains("n_list[0]")));
     let mut qn = q.clone();
     qn[(0, 1)] = f64::NAN;
-    let e = solve_generalized_stein(a.as_ref(), &[], qn.as_ref(), false, &opts, Par::Seq)
-        .unwrap_err();
+    let e =
+        solve_generalized_stein(a.as_ref(), &[], qn.as_ref(), false, &opts, Par::Seq).unwrap_err();
     assert!(matches!(e, GramianError::InvalidInput(_)));
     let mut qs = q.clone();
     qs[(0, 1)] = 1.0;
-    let e = solve_generalized_stein(a.as_ref(), &[], qs.as_ref(), false, &opts, Par::Seq)
-        .unwrap_err();
+    let e =
+        solve_generalized_stein(a.as_ref(), &[], qs.as_ref(), false, &opts, Par::Seq).unwrap_err();
     assert!(matches!(e, GramianError::InvalidInput(ref m) if m.contains("symmetric")));
 }
 
@@ -192,7 +238,10 @@ fn unreachable_tolerance_stalls_with_the_residual() {
         tol: 1e-30,
         ..Default::default()
     };
-    let e = solve_generalized_stein(a.as_ref(), &refs, q.as_ref(), false, &opts, Par::Seq)
-        .unwrap_err();
-    assert!(matches!(e, GramianError::NoConvergence(ref m) if m.contains("relative residual")), "{e}");
+    let e =
+        solve_generalized_stein(a.as_ref(), &refs, q.as_ref(), false, &opts, Par::Seq).unwrap_err();
+    assert!(
+        matches!(e, GramianError::NoConvergence(ref m) if m.contains("relative residual")),
+        "{e}"
+    );
 }
