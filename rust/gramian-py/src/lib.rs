@@ -7,6 +7,7 @@ mod convert;
 mod decompose;
 mod dominant;
 mod errors;
+mod generalized;
 mod interconnect;
 mod linalg;
 mod modal;
@@ -36,5 +37,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sign::register(m)?;
     smith::register(m)?;
     modal::register(m)?;
+    generalized::register(m)?;
     balance::register(m)
 }
