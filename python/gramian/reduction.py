@@ -370,7 +370,7 @@ def _balanced_setup(sys, method_name: str, order, tol, bound=None, equilibrate=T
 
 
 def balanced_truncation(sys, order=None, *, tol=None, method="sqrt", equilibrate=True,
-                        solver="auto") -> Reduction:
+                        solver="auto", frequency_band=None, time_interval=None) -> Reduction:
     """Balanced truncation (Moore) of a stable system.
 
     Parameters
@@ -394,10 +394,40 @@ def balanced_truncation(sys, order=None, *, tol=None, method="sqrt", equilibrate
         ``sys.A == Ti @ A @ T`` holds for the given coordinates. False works on
         the coordinates as given.
     {solver}
+    frequency_band : (w1, w2), optional, keyword-only
+        Frequency-limited balanced truncation (Gawronski–Juang; MATLAB ``balred``
+        ``FreqIntervals``, MORLAB ``ml_ct_flbt``): the Gramians restricted to
+        ``w1 ≤ |ω| ≤ w2`` (rad per time unit, ``0 ≤ w1 < w2 ≤ inf``),
+        ``P_Ω = S_Ω P + P S_Ωᵀ`` with ``S_Ω = S(w2) − S(w1)``,
+        ``S(ω) = (i/2π) log((A + iωI)(A − iωI)⁻¹)`` (Schur–Parlett in the core),
+        and dually ``Q_Ω``. They may be indefinite: they are factored by a
+        symmetric eigendecomposition with the negative eigenvalues dropped (the
+        unmodified Gramians, MORLAB's default), so the reduced model is not
+        guaranteed stable (``info['stable']`` says) and there is no error bound.
+        Continuous time only (discrete time: ``ValueError``); needs ``order``
+        (``tol`` is refused); ``method`` 'sqrt' or 'balfree'; ``solver`` is not
+        used (one real Schur form). ``(0, inf)`` gives plain balanced truncation.
+    time_interval : (t0, t1), optional, keyword-only
+        Time-limited balanced truncation (Gawronski–Juang; ``balred``
+        ``TimeIntervals``, MORLAB ``ml_ct_tlbt``): ``P_T = e^{At0} P e^{Aᵀt0} −
+        e^{At1} P e^{Aᵀt1}`` (``0 ≤ t0 < t1 ≤ inf``, Padé exponential of the Schur
+        factor in the core), dually ``Q_T``; otherwise as `frequency_band`.
+        Not together with `frequency_band`.
 
     Returns
     -------
     Reduction
+        With `frequency_band` / `time_interval`: ``error_bound`` None, ``hsv``
+        the limited singular values ``√eig(P₊ Q₊)`` of the factored limited
+        Gramians, ``info['limited_gramians']`` ``'frequency'`` or ``'time'``,
+        ``info['band_error']`` = max over a grid of the band of
+        ``σ_max(G(iω) − G_r(iω))`` (``info['band_grid']`` points, see
+        :func:`gramian.limited.band_error`) or ``info['interval_error']`` =
+        max over a time grid of the interval of ``σ_max`` of the impulse-response
+        error (``info['interval_grid']`` points, :func:`gramian.limited.interval_error`),
+        ``info['negative_part']`` (per Gramian the most negative eigenvalue over
+        the largest and the number dropped), ``info['stable']``, ``cond_T``,
+        ``minimal_order`` and timings. Otherwise:
         With ``error_bound = 2 Σ_{k>r} σ_k`` (``‖G − G_r‖∞`` never exceeds it);
         on the sign and Smith routes plus ``info['compression_bound'] = 2 · (number of
         values reported as 0) · info['hsv_floor']``, the most the values the
@@ -421,6 +451,16 @@ def balanced_truncation(sys, order=None, *, tol=None, method="sqrt", equilibrate
     """
     if method not in ("sqrt", "balfree"):
         raise ValueError(f"method must be 'sqrt' or 'balfree', got {method!r}")
+    if frequency_band is not None or time_interval is not None:
+        from .limited import limited_bt
+
+        s = as_statespace(sys)
+        work, scaling = _equilibrated(s, equilibrate)
+        return limited_bt(s, work, order, tol, method, frequency_band, time_interval, scaling,
+                          _unscaled, _condition,
+                          lambda red, r, name, values, t, ti, info: Reduction(
+                              sys=red, order=r, method=name, hsv=values, error_bound=None,
+                              T=t, Ti=ti, info=info))
     return _projected(sys, order, tol, method, f"balanced_truncation/{method}", equilibrate,
                       solver)
 

@@ -7,6 +7,7 @@ mod convert;
 mod decompose;
 mod errors;
 mod interconnect;
+mod limited;
 mod linalg;
 mod plant;
 mod qz;
@@ -32,5 +33,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     compensator::register(m)?;
     sign::register(m)?;
     smith::register(m)?;
+    limited::register(m)?;
     balance::register(m)
 }

@@ -12,6 +12,7 @@
 //! | [`riccati`] | continuous and discrete algebraic Riccati equations | `SB02MD`, `SB02OD` |
 //! | [`sign`] | both Gramian factors by the matrix sign function (no Schur form) | MORLAB `ml_lyap_sgn` |
 //! | [`smith`] | both discrete-time Gramian factors by the squared Smith iteration (no Schur form) | MORLAB `ml_dlyap_smith` |
+//! | [`matfun`] | matrix exponential and Schur–Parlett functions of a Schur factor | `scipy.linalg.expm`, `funm`, `logm` |
 //! | [`hamiltonian`] | eigenvalues of real Hamiltonian matrices | `MB03XD` |
 //! | [`threads`] | the thread-count policy (sequential below an order) | — |
 //!
@@ -20,6 +21,7 @@
 pub mod hamiltonian;
 pub mod hammarling;
 pub mod lyapunov;
+pub mod matfun;
 pub mod qz;
 pub mod riccati;
 pub mod schur;

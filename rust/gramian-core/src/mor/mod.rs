@@ -10,12 +10,14 @@
 //! | [`minimal`] | balanced minimal realization of error systems for their H∞/L∞ norms | Tombs–Postlethwaite (1987), Glover (1984); `AB09AD`, `AB13DD` |
 //! | [`compensator`] | compensator reduction: the closed loop and its reduction error `E∞` on one Schur form | Enns (paper 002, Table IV.1); `SB16AD`, `AB13DD` |
 //! | [`route`] | the Gramian solver of the balancing family: certified sign function or Schur path, with fallback | Benner, Quintana-Ortí, Quintana-Ortí (2000); `AB09AD` |
+//! | [`limited`] | frequency- and time-limited balanced truncation | Gawronski–Juang (1990); MORLAB `ml_ct_flbt`, `ml_ct_tlbt` |
 //! | [`plant`] | plant order reduction as a fixed point `U = f(U)` (projection, weighted Gramian) | Enns (paper 002, Table IV.7) |
 
 pub mod balance;
 pub mod compensator;
 pub mod decompose;
 pub mod hankel;
+pub mod limited;
 pub mod minimal;
 pub mod plant;
 pub mod route;
