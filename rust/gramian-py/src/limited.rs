@@ -69,7 +69,12 @@ fn limited_balancer(
         limited::limited_balancer(av, bv, cv, dv, limit, parallelism(av.nrows()))
     })?;
     let [nc, no] = out.negative;
-    Ok((PyBalancer { inner: out.balancer }, (nc, no)))
+    Ok((
+        PyBalancer {
+            inner: out.balancer,
+        },
+        (nc, no),
+    ))
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -315,7 +315,9 @@ fn cluster_function<F: Analytic>(u: MatRef<'_, c64>, f: &F) -> Result<Mat<c64>> 
         sigma += u[(i, i)];
     }
     sigma /= m as f64;
-    let radius = (0..m).map(|i| (u[(i, i)] - sigma).norm()).fold(0.0, f64::max);
+    let radius = (0..m)
+        .map(|i| (u[(i, i)] - sigma).norm())
+        .fold(0.0, f64::max);
     let d = f.singular_distance(sigma);
     if radius > 0.5 * d {
         return Err(GramianError::NoConvergence(format!(
@@ -439,7 +441,14 @@ pub fn expm(a: MatRef<'_, f64>, par: Par) -> Result<Mat<f64>> {
     // U = X [X6 (b13 X6 + b11 X4 + b9 X2) + b7 X6 + b5 X4 + b3 X2 + b1 I]
     let mut inner_u = lin(b[7], b[5], b[3], b[1]);
     let hi_u = lin(b[13], b[11], b[9], 0.0);
-    matmul(inner_u.as_mut(), Accum::Add, x6.as_ref(), hi_u.as_ref(), 1.0, par);
+    matmul(
+        inner_u.as_mut(),
+        Accum::Add,
+        x6.as_ref(),
+        hi_u.as_ref(),
+        1.0,
+        par,
+    );
     let u = product(x.as_ref(), inner_u.as_ref(), par);
     // V = X6 (b12 X6 + b10 X4 + b8 X2) + b6 X6 + b4 X4 + b2 X2 + b0 I
     let mut v = lin(b[6], b[4], b[2], b[0]);
@@ -546,7 +555,9 @@ mod tests {
         let n = 40;
         let mut seed = 7u64;
         let a = Mat::from_fn(n, n, |i, j| {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             let r = ((seed >> 11) as f64) / ((1u64 << 53) as f64) - 0.5;
             r - if i == j { 6.0 } else { 0.0 }
         });

@@ -171,9 +171,23 @@ pub fn limited_gramians(
                 let tt = Mat::from_fn(n, n, |i, j| t[(i, j)] * time);
                 let e = expm(tt.as_ref(), par)?;
                 let ep = product(e.as_ref(), p.as_ref(), par);
-                matmul(pt.as_mut(), Accum::Add, ep.as_ref(), e.transpose(), sign, par);
+                matmul(
+                    pt.as_mut(),
+                    Accum::Add,
+                    ep.as_ref(),
+                    e.transpose(),
+                    sign,
+                    par,
+                );
                 let qe = product(q.as_ref(), e.as_ref(), par);
-                matmul(qt.as_mut(), Accum::Add, e.transpose(), qe.as_ref(), sign, par);
+                matmul(
+                    qt.as_mut(),
+                    Accum::Add,
+                    e.transpose(),
+                    qe.as_ref(),
+                    sign,
+                    par,
+                );
             }
             (symmetrized(pt), symmetrized(qt))
         }
@@ -345,7 +359,13 @@ mod tests {
         u[(0, 0)] = 1.0;
         u[(0, 1)] = 0.0;
         assert!(matches!(
-            limited_gramians(u.as_ref(), b.as_ref(), c.as_ref(), Limit::Time(0.0, 1.0), Par::Seq),
+            limited_gramians(
+                u.as_ref(),
+                b.as_ref(),
+                c.as_ref(),
+                Limit::Time(0.0, 1.0),
+                Par::Seq
+            ),
             Err(GramianError::NotStable(_))
         ));
     }
