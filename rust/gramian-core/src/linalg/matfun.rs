@@ -5,8 +5,14 @@
 //! **Schur–Parlett** ([`real_schur_function`]). With `T = Q U Qᴴ` (complex
 //! upper triangular `U`, from [`real_to_complex_schur`]), `f(T) = Q f(U) Qᴴ`.
 //! The eigenvalues are grouped into clusters: `λᵢ`, `λⱼ` are linked when
-//! `|λᵢ − λⱼ| ≤ δ · min(d(λᵢ), d(λⱼ))`, `δ =` [`CLUSTER_DELTA`], `d(λ)` the
-//! distance of `λ` to the nearest singularity of `f` (transitive closure); a
+//! `|λᵢ − λⱼ| ≤ min(δ · min(d(λᵢ), d(λⱼ)), δₐ · ρ)`, `δ =` [`CLUSTER_DELTA`],
+//! `d(λ)` the distance of `λ` to the nearest singularity of `f`, `ρ` the
+//! spectral radius, `δₐ =` [`CLUSTER_ABS`] (transitive closure). The second
+//! term keeps the clusters small for dense spectra (Davies–Higham's `δ = 0.1`
+//! alone chains all 500 eigenvalues of a random stable matrix into one
+//! cluster, for which the Taylor series diverges numerically); the price is
+//! that the Sylvester solves between clusters see separations down to
+//! `δₐ ρ`, amplifying rounding by at most about `1/δₐ`; a
 //! cluster that is not contiguous on the diagonal is made so by reordering
 //! (`ztrsen`). `f(U)` is then formed recursively: split `U = [U₁₁ U₁₂; 0 U₂₂]`
 //! at the cluster boundary nearest the middle, `F₁₁ = f(U₁₁)`, `F₂₂ = f(U₂₂)`,
@@ -48,6 +54,9 @@ use faer::{c64, Accum, Mat, MatRef, Par};
 
 /// Relative linking distance of the eigenvalue clustering (Davies–Higham use 0.1).
 pub const CLUSTER_DELTA: f64 = 0.1;
+
+/// Linking distance of the clustering relative to the spectral radius.
+pub const CLUSTER_ABS: f64 = 1e-3;
 
 /// Largest number of Taylor terms for one cluster.
 pub const TAYLOR_MAX_TERMS: usize = 400;
@@ -168,9 +177,10 @@ fn clusters<F: Analytic>(eig: &[c64], f: &F) -> Vec<usize> {
         i
     }
     let dist: Vec<f64> = eig.iter().map(|&z| f.singular_distance(z)).collect();
+    let radius = eig.iter().map(|z| z.norm()).fold(0.0, f64::max);
     for i in 0..n {
         for j in (i + 1)..n {
-            let limit = CLUSTER_DELTA * dist[i].min(dist[j]);
+            let limit = (CLUSTER_DELTA * dist[i].min(dist[j])).min(CLUSTER_ABS * radius);
             if (eig[i] - eig[j]).norm() <= limit {
                 let (ri, rj) = (root(&mut parent, i), root(&mut parent, j));
                 if ri != rj {
@@ -518,7 +528,7 @@ mod tests {
         let f = CayleyLog { omega: 2.0 };
         for lam in [-0.5, -1.0, -7.0] {
             let v = f.value(c64::new(lam, 0.0));
-            let want = (2.0 / -lam as f64).atan() / std::f64::consts::PI;
+            let want = (2.0 / -lam).atan() / std::f64::consts::PI;
             assert!((v.re - want).abs() < 1e-15 && v.im.abs() < 1e-15);
         }
         let big = CayleyLog { omega: 1e12 };
