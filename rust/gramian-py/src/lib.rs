@@ -9,6 +9,7 @@ mod dominant;
 mod errors;
 mod generalized;
 mod interconnect;
+mod limited;
 mod linalg;
 mod modal;
 mod plant;
@@ -38,5 +39,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     smith::register(m)?;
     modal::register(m)?;
     generalized::register(m)?;
+    limited::register(m)?;
     balance::register(m)
 }

@@ -13,6 +13,7 @@
 //! | [`sign`] | both Gramian factors by the matrix sign function (no Schur form) | MORLAB `ml_lyap_sgn` |
 //! | [`smith`] | both discrete-time Gramian factors by the squared Smith iteration (no Schur form) | MORLAB `ml_dlyap_smith` |
 //! | [`generalized`] | bilinear / state-affine Gramians `A X Aᵀ + Σ Nᵢ X Nᵢᵀ − X + Q = 0` and the Lyapunov analogue | M-M.E.S.S. bilinear Gramians, Al-Baiyat eqs. (7)/(8) |
+//! | [`matfun`] | matrix exponential and Schur–Parlett functions of a Schur factor | `scipy.linalg.expm`, `funm`, `logm` |
 //! | [`hamiltonian`] | eigenvalues of real Hamiltonian matrices | `MB03XD` |
 //! | [`threads`] | the thread-count policy (sequential below an order) | — |
 //!
@@ -22,6 +23,7 @@ pub mod generalized;
 pub mod hamiltonian;
 pub mod hammarling;
 pub mod lyapunov;
+pub mod matfun;
 pub mod qz;
 pub mod riccati;
 pub mod schur;

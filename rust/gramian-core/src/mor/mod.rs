@@ -12,6 +12,7 @@
 //! | [`compensator`] | compensator reduction: the closed loop and its reduction error `E∞` on one Schur form | Enns (paper 002, Table IV.1); `SB16AD`, `AB13DD` |
 //! | [`route`] | the Gramian solver of the balancing family: certified sign function or Schur path, with fallback | Benner, Quintana-Ortí, Quintana-Ortí (2000); `AB09AD` |
 //! | [`modal`] | modal truncation: kept poles exact, selection by dominance, slowness, band or mask | MATLAB `modalsep` / `balred` modal, MORLAB `ml_ct_mt`, Varga (1995); `TB01KD` |
+//! | [`limited`] | frequency- and time-limited balanced truncation | Gawronski–Juang (1990); MORLAB `ml_ct_flbt`, `ml_ct_tlbt` |
 //! | [`plant`] | plant order reduction as a fixed point `U = f(U)` (projection, weighted Gramian) | Enns (paper 002, Table IV.7) |
 
 pub mod balance;
@@ -19,6 +20,7 @@ pub mod compensator;
 pub mod decompose;
 pub mod dominant;
 pub mod hankel;
+pub mod limited;
 pub mod minimal;
 pub mod modal;
 pub mod plant;
