@@ -34,8 +34,9 @@ __all__ = ["Decomposition", "additive_decomposition", "stability_scale", "unstab
 #: double integrator split by rounding) is unstable.
 DEFAULT_MARGIN = _core.default_stability_margin()
 
-#: Above this condition number of the decoupling transformation W the parts are
-#: large and nearly cancel (about ``log10(cond)`` digits are lost): a warning.
+#: Above this error amplification of the decoupling (``info['decoupling_amplification']``,
+#: 1 + ‖Y‖‖C₁‖‖B₂‖/(‖B‖‖C‖): the ill-conditioning of W as far as it reaches B and C)
+#: the parts are large and nearly cancel (about ``log10`` of it digits are lost): a warning.
 COND_WARN = 1e8
 #: Above this one fewer than ~2 significant digits are left: LinAlgError.
 COND_FAIL = 1e14
@@ -67,7 +68,11 @@ class Decomposition:
         ``n_unstable``, ``margin`` (the relative δ), ``absolute_margin`` (δ·ν,
         or δ·max(1, ν) in discrete time), ``norm_y`` (‖Y‖_F),
         ``sylvester_rcond`` (separation of the two spectra relative to their
-        scale), ``decoupling_cond`` (bound on cond₂(W)), ``warnings``.
+        scale), ``decoupling_cond`` (bound on cond₂(W)),
+        ``decoupling_amplification`` (``1 + ‖Y‖_F ‖C₁‖_F ‖B₂‖_F / (‖B‖_F ‖C‖_F)`` in
+        the balanced Schur basis, ``[B₁; B₂]`` and ``[C₁ C₂]`` split stable/unstable:
+        how much W amplifies the rounding errors of the parts, at most about
+        √cond), ``warnings``.
     """
 
     stable: StateSpace
@@ -100,14 +105,17 @@ def additive_decomposition(sys, *, margin: Optional[float] = None) -> Decomposit
     ------
     numpy.linalg.LinAlgError
         When a stable and an unstable pole coincide to working accuracy, or the
-        decoupling is so ill-conditioned (cond(W) > 1e14) that the parts would
-        be meaningless.
+        decoupling amplifies the rounding errors of the parts so much
+        (``decoupling_amplification`` > 1e14) that they would be meaningless.
 
     Warns
     -----
     LinAlgWarning
-        When 1e8 < cond(W) ≤ 1e14: about ``log10 cond(W)`` digits of the parts are
-        lost to cancellation (also recorded in ``info['warnings']``).
+        When 1e8 < ``decoupling_amplification`` ≤ 1e14: about ``log10`` of it digits
+        of the parts are lost to cancellation (also recorded in ``info['warnings']``).
+        A large cond(W) alone does not warn: when the unstable part is barely
+        reachable from B (or the stable part barely observable from C) the parts
+        are accurate however large W's coupling block is.
     """
     s = as_statespace(sys)
     delta = DEFAULT_MARGIN if margin is None else margin
@@ -115,7 +123,7 @@ def additive_decomposition(sys, *, margin: Optional[float] = None) -> Decomposit
             or not np.isfinite(delta) or delta < 0:
         raise ValueError(f"margin must be a finite nonnegative number, got {margin!r}")
     parts = _core.stable_antistable(s.A, s.B, s.C, s.dt is not None, float(delta))
-    (a_s, b_s, c_s), (a_u, b_u, c_u), t, ti, norm_y, rcond, cond, absolute = parts
+    (a_s, b_s, c_s), (a_u, b_u, c_u), t, ti, norm_y, rcond, cond, absolute, amp = parts
     info = {
         "n_unstable": a_u.shape[0],
         "margin": float(delta),
@@ -123,18 +131,21 @@ def additive_decomposition(sys, *, margin: Optional[float] = None) -> Decomposit
         "norm_y": norm_y,
         "sylvester_rcond": rcond,
         "decoupling_cond": cond,
+        "decoupling_amplification": amp,
         "warnings": [],
     }
-    if cond > COND_FAIL:
+    if amp > COND_FAIL:
         raise LinAlgError(
-            f"the stable/unstable decoupling is too ill-conditioned (cond(W) ≈ {cond:.1e}, "
-            f"‖Y‖_F = {norm_y:.1e}): stable and unstable poles are too close. Increase "
+            f"the stable/unstable decoupling is too ill-conditioned (it amplifies the rounding "
+            f"errors of the parts by {amp:.1e}; cond(W) ≈ {cond:.1e}, ‖Y‖_F = {norm_y:.1e}): "
+            "stable and unstable poles are too close. Increase "
             "margin= so that the nearby stable poles count as unstable (they are then kept exactly)"
         )
-    if cond > COND_WARN:
+    if amp > COND_WARN:
         msg = (
-            f"ill-conditioned stable/unstable decoupling (cond(W) ≈ {cond:.1e}): about "
-            f"{np.log10(cond):.0f} digits of the parts are lost; consider a larger margin="
+            f"ill-conditioned stable/unstable decoupling (it amplifies the rounding errors of "
+            f"the parts by {amp:.1e}; cond(W) ≈ {cond:.1e}): about "
+            f"{np.log10(amp):.0f} digits of the parts are lost; consider a larger margin="
         )
         info["warnings"].append(msg)
         warnings.warn(msg, LinAlgWarning, stacklevel=2)
@@ -206,8 +217,8 @@ def unstable_bt(sys, order=None, *, tol=None, method="bt", margin=None,
     Warns
     -----
     LinAlgWarning
-        An ill-conditioned decoupling (``info['decoupling_cond']`` > 1e8): stable
-        and unstable poles are close and the parts nearly cancel.
+        An ill-conditioned decoupling (``info['decoupling_amplification']`` > 1e8):
+        stable and unstable poles are close and the parts nearly cancel.
     """
     s = as_statespace(sys)
     if method not in _METHODS:

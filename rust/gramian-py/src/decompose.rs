@@ -16,9 +16,10 @@ type DecompositionPy<'py> = (
     f64,
     f64,
     f64,
+    f64,
 );
 
-/// `((A_s, B_s, C_s), (A_u, B_u, C_u), S, S⁻¹, ‖Y‖_F, rcond, cond, absolute margin)`
+/// `((A_s, B_s, C_s), (A_u, B_u, C_u), S, S⁻¹, ‖Y‖_F, rcond, cond, absolute margin, amplification)`
 /// with `S⁻¹ A S = diag(A_s, A_u)`; stable means `Re λ < −margin·ν` (continuous)
 /// or `|λ| < 1 − margin·max(1, ν)` (discrete), `ν` the balanced norm of `A`.
 #[pyfunction]
@@ -44,6 +45,7 @@ fn stable_antistable<'py>(
         dec.rcond,
         dec.cond,
         dec.margin,
+        dec.amplification,
     ))
 }
 

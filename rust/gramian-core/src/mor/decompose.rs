@@ -23,6 +23,19 @@
 //! to a scaling of the states (a companion form has a huge `‖A‖_F` but well
 //! determined eigenvalues).
 //!
+//! How accurate the parts are is not `cond(W)` alone: with `Zᵀ D⁻¹ B = [B₁; B₂]`
+//! and `C D Z = [C₁ C₂]` the parts are `B_s = B₁ − Y B₂`, `C_s = C₁`,
+//! `B_u = B₂`, `C_u = C₁ Y + C₂`, so every rounding error that `Y` amplifies
+//! (in `Y B₂`, in `C₁ Y`, and the Sylvester residual `R` dropped from the
+//! off-diagonal block, which enters `G_s + G_u` as `C₁ (sI − T11)⁻¹ R (sI − T22)⁻¹ B₂`)
+//! carries the factor `‖C₁‖ ‖Y‖ ‖B₂‖`. Relative to the scale `‖B‖ ‖C‖` of the
+//! realization's own rounding errors that is the [`Decomposition::amplification`]
+//! `1 + ‖Y‖_F ‖C₁‖_F ‖B₂‖_F / (‖B‖_F ‖C‖_F)` (balanced coordinates): about
+//! `log₁₀` of it digits of `G_s` and `G_u` are lost to their cancellation. A
+//! huge `Y` is harmless when the unstable part is barely reachable (`B₂ ≈ 0`)
+//! or the stable part barely observable (`C₁ ≈ 0`); `cond(W) ≈ ‖Y‖²` (which is
+//! `cond(S)`) overstates the loss also otherwise, by a square.
+//!
 //! | here | SLICOT / LAPACK |
 //! | --- | --- |
 //! | [`stable_antistable`] | `TB01KD` (`dgebal` + `dgees` + `dtrsen` + `dtrsyl`) |
@@ -65,6 +78,11 @@ pub struct Decomposition {
     /// Upper bound on the 2-norm condition number of `W`:
     /// `((y + √(y² + 4)) / 2)²` with `y = ‖Y‖_F` (1 when `Y` is empty).
     pub cond: f64,
+    /// How much the decoupling amplifies the rounding errors of `G_s + G_u`
+    /// relative to those of the given realization:
+    /// `1 + ‖Y‖_F ‖C₁‖_F ‖B₂‖_F / (‖B‖_F ‖C‖_F)` (see the module docs; 1 when a
+    /// part is empty or `B` or `C` vanishes). At most about `√cond`.
+    pub amplification: f64,
 }
 
 /// Default stability margin `δ` (relative), about `7·√ε`: a double pole on the
@@ -156,6 +174,8 @@ pub fn stable_antistable(
         1.0
     };
 
+    let amplification = amplification(z.as_ref(), k, y_norm, bb.as_ref(), cb.as_ref(), par);
+
     // S = Z W = [Z1, Z1 Y + Z2];  S⁻¹ = W⁻¹ Zᵀ = [Z1ᵀ − Y Z2ᵀ; Z2ᵀ].
     let (z1, z2) = (z.as_ref().subcols(0, k), z.as_ref().subcols(k, u));
     let mut s = z.clone();
@@ -217,7 +237,32 @@ pub fn stable_antistable(
         rcond,
         margin: tol,
         cond,
+        amplification,
     })
+}
+
+/// [`Decomposition::amplification`] from the Schur vectors `z` (stable ones
+/// first, `k` of them), `‖Y‖_F` and the balanced `B`, `C`.
+fn amplification(
+    z: MatRef<'_, f64>,
+    k: usize,
+    y_norm: f64,
+    b: MatRef<'_, f64>,
+    c: MatRef<'_, f64>,
+    par: Par,
+) -> f64 {
+    let n = z.nrows();
+    let scale = b.norm_l2() * c.norm_l2();
+    if k == 0 || k == n || y_norm == 0.0 || scale == 0.0 {
+        return 1.0;
+    }
+    let mut b2 = Mat::<f64>::zeros(n - k, b.ncols());
+    matmul(b2.as_mut(), Accum::Replace, z.subcols(k, n - k).transpose(), b, 1.0, par);
+    let mut c1 = Mat::<f64>::zeros(c.nrows(), k);
+    matmul(c1.as_mut(), Accum::Replace, c, z.subcols(0, k), 1.0, par);
+    // ‖C₁‖ ‖B₂‖ ≤ ‖C‖ ‖B‖: the quotient cannot overflow unless ‖Y‖ does
+    let ratio = (c1.norm_l2() / c.norm_l2()) * (b2.norm_l2() / b.norm_l2());
+    1.0 + y_norm * ratio
 }
 
 /// Solves `T11 Y − Y T22 = −T12` for quasi-upper-triangular `T11` (k×k) and
