@@ -54,14 +54,14 @@ def test_huge_coupling_that_b_and_c_do_not_see_is_silent_and_accurate(b, c):
 
 
 def test_coupling_that_reaches_b_and_c_warns_and_is_inaccurate():
-    """The same poles with B and C generic: G_s and G_u are each ≈ 5e7 times G
-    and cancel; the parts lose about 8 digits. The warning fires, and the
-    error measured independently confirms it."""
-    sys = _coupled(1e-8, [1.0, 1.0, 1.0], [1.0, 1.0, 1.0])
+    """η = 1e-9, B and C generic: G_s and G_u are each ≈ 5e8 times G and cancel;
+    the parts lose about 8 digits. The warning fires, and the error measured
+    independently confirms it."""
+    sys = _coupled(1e-9, [1.0, 1.0, 1.0], [1.0, 1.0, 1.0])
     with pytest.warns(LinAlgWarning, match="amplifies the rounding errors"):
         dec = gramian.additive_decomposition(sys, margin=0.0)
     amp = dec.info["decoupling_amplification"]
-    assert 1e7 < amp < 1e9
+    assert 1e8 < amp < 1e10
     err = _error(sys, dec)
     # the loss is real (far above a well-conditioned split's 1e-16) and within
     # the amplified rounding level the warning announces

@@ -257,7 +257,14 @@ fn amplification(
         return 1.0;
     }
     let mut b2 = Mat::<f64>::zeros(n - k, b.ncols());
-    matmul(b2.as_mut(), Accum::Replace, z.subcols(k, n - k).transpose(), b, 1.0, par);
+    matmul(
+        b2.as_mut(),
+        Accum::Replace,
+        z.subcols(k, n - k).transpose(),
+        b,
+        1.0,
+        par,
+    );
     let mut c1 = Mat::<f64>::zeros(c.nrows(), k);
     matmul(c1.as_mut(), Accum::Replace, c, z.subcols(0, k), 1.0, par);
     // ‖C₁‖ ‖B₂‖ ≤ ‖C‖ ‖B‖: the quotient cannot overflow unless ‖Y‖ does
