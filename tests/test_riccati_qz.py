@@ -161,13 +161,20 @@ def test_ill_conditioned_dare_closer_to_the_truth():
     assert _dare_residual(a, b, q, r, x)[1] < 1.0
     # The same equation on the equilibrated system (cond X = 7e11) is NOT improved:
     # the QZ solution (about 1e-6 off) has residual 5e-8 > √ε, so prefer_qz keeps the
-    # Cayley one (1.2e-4 off, residual 7e-11; scipy 3e-7). Only its stability here.
+    # Cayley one (1.2e-4 off, residual 7e-11; scipy 3e-7). The residuals cannot rank
+    # the two, but their distance shows the answer is uncertain: a LinAlgWarning
+    # says so (issue 9: no silently wrong answer), and the distance it reports
+    # bounds the true error of the returned X from above here.
     work, _ = gramian.systems.equilibrate(case.system(), always=False)
     (a, b, q, r), _ = _lqg_equations(work)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", LinAlgWarning)
+    with pytest.warns(LinAlgWarning, match="two solution methods") as caught:
         x = linalg.solve_discrete_are(a, b, q, r)
     assert _dare_residual(a, b, q, r, x)[1] < 1.0
+    said = next(str(w.message) for w in caught if "two solution methods" in str(w.message))
+    apart = float(said.split("give solutions ")[1].split(" apart")[0])
+    ref = _refined_ld(a, b, q, r, sl.solve_discrete_are(a, b, q, r))
+    err = _rel(x, ref)
+    assert err > 1e-6 and err <= 3 * apart, (err, apart)
 
 
 #: Campaign-style DAREs (build_are with seed=345, r_exp=1) at ‖B‖, ‖C‖ = 1e3 … 1e6 that

@@ -431,10 +431,23 @@ def _are_validate(a, b, q, r, e, s, continuous: bool):
 #:   means the refinement failed and half the digits of X may be wrong.
 _ARE_RCOND_WARN = 1e-12
 _ARE_RESIDUAL_WARN = float(np.sqrt(np.finfo(float).eps))
+#: - two routes disagree (the DARE's suspect Cayley solution and its QZ second
+#:   opinion) by more than 1e-5 relative: one of them is that far off, and the
+#:   residual cannot tell which (issue 9, cond X = 7e11: the kept one 1.2e-4 off at
+#:   residual 7e-11). Below, the discarded route is usually the inaccurate one (a
+#:   random n = 30 DARE of the test suite: 4.2e-6 apart, the kept one within 1e-9
+#:   of scipy), so the threshold is not √ε.
+_ARE_ROUTES_WARN = 1e-5
 
 
-def _warn_if_are_unreliable(rcond: float, residual: float, what: str) -> None:
+def _warn_if_are_unreliable(rcond: float, residual: float, what: str,
+                            disagreement: float = 0.0) -> None:
     reasons = []
+    if disagreement > _ARE_ROUTES_WARN:
+        reasons.append(
+            f"two solution methods (Cayley-transformed Schur, QZ on the extended pencil) "
+            f"give solutions {disagreement:.1e} apart (relative): the equation is ill conditioned"
+        )
     if rcond < _ARE_RCOND_WARN:
         reasons.append(
             f"the stable subspace basis U₁ is nearly singular (reciprocal condition {rcond:.1e}): "
@@ -458,9 +471,9 @@ def _solve_are(kernels, a, b, q, r, e, s, balanced, continuous):
         arrays = tuple(None if x is None else x.astype(np.complex128, copy=False) for x in arrays)
     else:
         kernel = kernels[0]
-    x, rcond, _res_schur, residual, _refined = kernel(*arrays, bool(balanced))
+    x, rcond, _res_schur, residual, _refined, disagreement = kernel(*arrays, bool(balanced))
     what = "continuous" if continuous else "discrete"
-    _warn_if_are_unreliable(rcond, residual, f"solve_{what}_are")
+    _warn_if_are_unreliable(rcond, residual, f"solve_{what}_are", disagreement)
     return x
 
 

@@ -9,8 +9,8 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 type Arr<'py, T> = Bound<'py, PyArray2<T>>;
-/// `(X, rcond, residual of the Schur solution, residual, refined)`.
-type Out<'py, T> = (Arr<'py, T>, f64, f64, f64, bool);
+/// `(X, rcond, residual of the Schur solution, residual, refined, disagreement)`.
+type Out<'py, T> = (Arr<'py, T>, f64, f64, f64, bool, f64);
 
 fn output<'py, T: numpy::Element + Copy>(py: Python<'py>, s: AreSolution<T>) -> Out<'py, T> {
     (
@@ -19,6 +19,7 @@ fn output<'py, T: numpy::Element + Copy>(py: Python<'py>, s: AreSolution<T>) -> 
         s.residual_schur,
         s.residual,
         s.refined,
+        s.disagreement,
     )
 }
 
@@ -148,7 +149,7 @@ fn solve_continuous_are_method<'py>(
     let (sol, path) = run(py, || {
         riccati::solve_continuous_are_with(&p, balanced, method, par)
     })?;
-    let (x, rcond, res_schur, res, refined) = output(py, sol);
+    let (x, rcond, res_schur, res, refined, _) = output(py, sol);
     let iterations = path.sign.map(|rep| rep.iterations);
     Ok((
         x,

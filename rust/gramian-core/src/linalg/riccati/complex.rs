@@ -89,6 +89,7 @@ fn via_embedding(
         residual_schur: sol.residual_schur,
         residual: sol.residual,
         refined: sol.refined,
+        disagreement: sol.disagreement,
     })
 }
 

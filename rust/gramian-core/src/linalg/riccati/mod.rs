@@ -87,6 +87,14 @@ pub struct AreSolution<T> {
     /// Whether the Newton correction was applied (it is kept only when it
     /// lowers the residual).
     pub refined: bool,
+    /// Relative distance `‖X₁ − X₂‖_F / max(‖X₁‖_F, ‖X₂‖_F)` between the solutions
+    /// of two independent routes when both were computed (the suspect Cayley
+    /// solution of [`solve_discrete_are`] and the QZ one), else 0. A lower bound
+    /// on the forward error of one of them: residuals cannot rank two solutions
+    /// once both are at the rounding level of their own evaluation (at
+    /// cond X = 7e11 the residual-preferred one is 1.2e-4 off), so the caller
+    /// warns when this is large.
+    pub disagreement: f64,
 }
 
 impl<'a> Problem<'a> {
@@ -153,6 +161,7 @@ where
         residual_schur: 0.0,
         residual: 0.0,
         refined: false,
+        disagreement: 0.0,
     }
 }
 
@@ -182,6 +191,7 @@ fn refine(
         x: sub.x,
         rcond: sub.rcond,
         refined: false,
+        disagreement: 0.0,
     };
     if res.relative == 0.0 {
         return Ok((out, res));
@@ -415,9 +425,15 @@ pub fn solve_discrete_are(p: &Problem<'_>, balanced: bool, par: Par) -> Result<A
         // solution of the extended pencil, which does not form `R⁻¹`, `E⁻¹` or the
         // Cayley inverse: the QZ one is kept when it passes the same checks with a
         // residual no larger than `QZ_RESIDUAL_SLACK` times the Cayley one's.
+        // Either way the two solutions' distance is recorded (`disagreement`).
         Ok(sol) if suspect(&sol) => Ok(match qz() {
-            Ok(alt) if prefer_qz(&alt, &sol) => alt,
-            _ => sol,
+            Ok(alt) => {
+                let d = relative_distance(alt.x.as_ref(), sol.x.as_ref());
+                let mut kept = if prefer_qz(&alt, &sol) { alt } else { sol };
+                kept.disagreement = d;
+                kept
+            }
+            Err(_) => sol,
         }),
         // The Schur method can refuse or miss a well-posed equation whose Cayley
         // matrix is too non-normal (cheap control, large gains): the QZ route,
@@ -472,6 +488,16 @@ const QZ_RESIDUAL_SLACK: f64 = 10.0;
 /// stalled above [`CONVERGED`]: then the QZ route is tried as well.
 fn suspect(sol: &AreSolution<f64>) -> bool {
     sol.rcond < RCOND_SUSPECT || sol.residual > CONVERGED
+}
+
+/// `‖x − y‖_F / max(‖x‖_F, ‖y‖_F)` (0 when both vanish).
+fn relative_distance(x: MatRef<'_, f64>, y: MatRef<'_, f64>) -> f64 {
+    let scale = x.norm_l2().max(y.norm_l2());
+    if scale > 0.0 {
+        (x - y).norm_l2() / scale
+    } else {
+        0.0
+    }
 }
 
 /// Whether the QZ solution `alt` replaces the suspect Cayley solution `sol` (both
@@ -532,6 +558,7 @@ fn newton_is_noise(
         residual_schur: res0.relative,
         residual: res0.relative,
         refined: false,
+        disagreement: 0.0,
     })
 }
 
