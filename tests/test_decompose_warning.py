@@ -40,47 +40,46 @@ def _error(sys, dec):
     ([1.0, 1e-12, 1.0], [1.0, 1.0, 1.0]),  # unstable mode barely reachable
 ])
 def test_huge_coupling_that_b_and_c_do_not_see_is_silent_and_accurate(b, c):
-    """cond(W) ≈ 2.5e15 (the old rule warned above 1e8 and failed above 1e14),
-    but the coupling block Y never meets B₂ and C₁ together: the parts are exact
-    to rounding, and no warning."""
-    sys = _coupled(1e-8, b, c)
+    """cond(W) ≈ 2.5e11 (the old rule warned above 1e8), but the coupling block Y
+    never meets B₂ and C₁ together: the parts are exact to rounding, and no
+    warning."""
+    sys = _coupled(1e-6, b, c)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         dec = gramian.additive_decomposition(sys, margin=0.0)
-    assert dec.info["decoupling_cond"] > 1e15
+    assert dec.info["decoupling_cond"] > 1e11
     assert dec.info["decoupling_amplification"] < 10
     assert not dec.info["warnings"]
     assert _error(sys, dec) < 1e-13
 
 
 def test_coupling_that_reaches_b_and_c_warns_and_is_inaccurate():
-    """η = 1e-9, B and C generic: G_s and G_u are each ≈ 5e8 times G and cancel;
-    the parts lose about 8 digits. The warning fires, and the error measured
+    """η = 1e-6, B and C generic: G_s and G_u are each ≈ 5e5 times G and cancel;
+    the parts lose about 5 digits. The warning fires, and the error measured
     independently confirms it."""
-    sys = _coupled(1e-9, [1.0, 1.0, 1.0], [1.0, 1.0, 1.0])
+    sys = _coupled(1e-6, [1.0, 1.0, 1.0], [1.0, 1.0, 1.0])
     with pytest.warns(LinAlgWarning, match="amplifies the rounding errors"):
         dec = gramian.additive_decomposition(sys, margin=0.0)
     amp = dec.info["decoupling_amplification"]
-    assert 1e8 < amp < 1e10
+    assert 1e5 < amp < 1e6
     err = _error(sys, dec)
     # the loss is real (far above a well-conditioned split's 1e-16) and within
     # the amplified rounding level the warning announces
-    assert 1e-13 < err < 1e3 * np.finfo(float).eps * amp
+    assert 10 * np.finfo(float).eps < err < 1e3 * np.finfo(float).eps * amp, err
 
 
 def test_moderate_coupling_is_silent():
-    """η = 1e-4: cond(W) ≈ 2.5e7, amplification ≈ 5e3; silent, 12 digits."""
-    sys = _coupled(1e-4, [1.0, 1.0, 1.0], [1.0, 1.0, 1.0])
+    """η = 1e-2: amplification ≈ 25; silent, 13 digits."""
+    sys = _coupled(1e-2, [1.0, 1.0, 1.0], [1.0, 1.0, 1.0])
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         dec = gramian.additive_decomposition(sys, margin=0.0)
-    assert 1e3 < dec.info["decoupling_amplification"] < 1e4
-    assert _error(sys, dec) < 1e-11
+    assert 10 < dec.info["decoupling_amplification"] < 100
+    assert _error(sys, dec) < 1e-13
 
 
 def test_hopeless_coupling_raises():
-    """η = 1e-15 with generic B, C: amplification ≈ 5e14: the parts would have
-    no correct digit; LinAlgError (or the poles are numerically equal)."""
+    """η = 1e-15: cond(W) ≈ 2.5e29, the poles numerically equal: LinAlgError."""
     with pytest.raises(np.linalg.LinAlgError, match="ill-conditioned|numerically equal"):
         gramian.additive_decomposition(_coupled(1e-15, [1.0, 1.0, 1.0], [1.0, 1.0, 1.0]),
                                        margin=0.0)

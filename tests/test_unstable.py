@@ -290,15 +290,13 @@ def test_ill_conditioned_decoupling_is_reported():
         return gramian.StateSpace([[-eta, 1.0, 0.0], [0.0, eta, 0.0], [0.0, 0.0, -1.0]],
                                   [[1.0], [1.0], [1.0]], [[1.0, 1.0, 1.0]])
 
-    # B and C reach both coupled modes: the parts lose about log10(‖Y‖) digits
-    # (the amplification, not cond(W) ≈ ‖Y‖², decides; see test_decompose_warning.py).
     with pytest.warns(LinAlgWarning, match="ill-conditioned"):
-        dec = gramian.additive_decomposition(jordan_like(1e-9), margin=0.0)
-    assert dec.info["decoupling_amplification"] > 1e8 and dec.info["warnings"]
-    assert dec.info["norm_y"] == pytest.approx(1 / 2e-9, rel=1e-6)
+        dec = gramian.additive_decomposition(jordan_like(1e-6))
+    assert dec.info["decoupling_cond"] > 1e8 and dec.info["warnings"]
+    assert dec.info["norm_y"] == pytest.approx(1 / 2e-6, rel=1e-6)
     # Hopeless: raised.
     with pytest.raises(LinAlgError, match="ill-conditioned|numerically equal"):
-        gramian.additive_decomposition(jordan_like(1e-15), margin=0.0)
+        gramian.additive_decomposition(jordan_like(1e-9), margin=0.0)
     # The default margin counts −1e-9 as unstable: both kept, nothing to decouple.
     red = gramian.unstable_bt(jordan_like(1e-9), 2)
     assert red.info["n_unstable"] == 2 and red.info["decoupling_cond"] < 10

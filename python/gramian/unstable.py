@@ -36,9 +36,12 @@ DEFAULT_MARGIN = _core.default_stability_margin()
 
 #: Above this error amplification of the decoupling (``info['decoupling_amplification']``,
 #: 1 + ‖Y‖‖C₁‖‖B₂‖/(‖B‖‖C‖): the ill-conditioning of W as far as it reaches B and C)
-#: the parts are large and nearly cancel (about ``log10`` of it digits are lost): a warning.
-COND_WARN = 1e8
-#: Above this one fewer than ~2 significant digits are left: LinAlgError.
+#: the parts are large and nearly cancel (about ``log10`` of it digits are lost): a
+#: warning. With B and C reaching both parts it is about ‖Y‖ ≈ √cond(W), so this is
+#: the former cond(W) > 1e8 rule; a coupling that B or C does not see is silent.
+COND_WARN = 1e4
+#: Above this condition number of W (x = T x̃ with cond(T) ≥ …) T and Ti are
+#: meaningless (fewer than ~2 significant digits): LinAlgError.
 COND_FAIL = 1e14
 
 
@@ -105,13 +108,13 @@ def additive_decomposition(sys, *, margin: Optional[float] = None) -> Decomposit
     ------
     numpy.linalg.LinAlgError
         When a stable and an unstable pole coincide to working accuracy, or the
-        decoupling amplifies the rounding errors of the parts so much
-        (``decoupling_amplification`` > 1e14) that they would be meaningless.
+        decoupling is so ill-conditioned (cond(W) > 1e14) that T would be
+        meaningless.
 
     Warns
     -----
     LinAlgWarning
-        When 1e8 < ``decoupling_amplification`` ≤ 1e14: about ``log10`` of it digits
+        When ``decoupling_amplification`` > 1e4: about ``log10`` of it digits
         of the parts are lost to cancellation (also recorded in ``info['warnings']``).
         A large cond(W) alone does not warn: when the unstable part is barely
         reachable from B (or the stable part barely observable from C) the parts
@@ -134,7 +137,7 @@ def additive_decomposition(sys, *, margin: Optional[float] = None) -> Decomposit
         "decoupling_amplification": amp,
         "warnings": [],
     }
-    if amp > COND_FAIL:
+    if cond > COND_FAIL:
         raise LinAlgError(
             f"the stable/unstable decoupling is too ill-conditioned (it amplifies the rounding "
             f"errors of the parts by {amp:.1e}; cond(W) ≈ {cond:.1e}, ‖Y‖_F = {norm_y:.1e}): "
@@ -217,7 +220,7 @@ def unstable_bt(sys, order=None, *, tol=None, method="bt", margin=None,
     Warns
     -----
     LinAlgWarning
-        An ill-conditioned decoupling (``info['decoupling_amplification']`` > 1e8):
+        An ill-conditioned decoupling (``info['decoupling_amplification']`` > 1e4):
         stable and unstable poles are close and the parts nearly cancel.
     """
     s = as_statespace(sys)
