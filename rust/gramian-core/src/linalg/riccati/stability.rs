@@ -237,7 +237,7 @@ fn certified_radius(a: MatRef<'_, f64>, time: Time, par: Par) -> Option<f64> {
         }
     };
     let (pn, rn, an) = (p.norm_l2(), r.norm_l2(), a.norm_l2());
-    if !(rn < 1.0) || !(pn > 0.0) {
+    if rn.is_nan() || rn >= 1.0 || pn.is_nan() || pn <= 0.0 {
         return None;
     }
     let slack = (1.0 - rn) / pn;
