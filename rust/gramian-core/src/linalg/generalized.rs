@@ -303,7 +303,7 @@ fn solve(
     par: Par,
 ) -> Result<GeneralizedSolution> {
     let order = validate(a, n, q)?;
-    if !(opts.tol > 0.0) {
+    if opts.tol.is_nan() || opts.tol <= 0.0 {
         return Err(GramianError::InvalidInput(format!(
             "tol must be positive, got {}",
             opts.tol
@@ -434,7 +434,6 @@ fn solve(
     )))
 }
 
-// Unit tests against a dense Kronecker solve are in `generalized_tests.rs`; not yet
-// attached (`#[cfg(test)] #[path = "generalized_tests.rs"] mod tests;`): they could
-// not be compiled before the deadline on the loaded machine. The Python tests
-// (tests/test_bilinear.py) cover the same cases through the binding.
+#[cfg(test)]
+#[path = "generalized_tests.rs"]
+mod tests;

@@ -42,7 +42,14 @@
 //!      residual `R`: when `P` is positive definite every `Â_k + Δ` with
 //!      `‖Δ‖ < r = √(‖Â_k‖² + (1 − ‖R‖)/‖P‖) − ‖Â_k‖` is stable
 //!      (`(Â_k + Δ)ᵀ P (Â_k + Δ) − P` stays negative definite; Frobenius norms
-//!      as upper bounds of the 2-norms); `X` is accepted iff `r > β₀`.
+//!      as upper bounds of the 2-norms); `X` is accepted iff `r > β₀`, or
+//!      else iff every margin exceeds the floor, `m_i > δ`. The certificate
+//!      alone would refuse strongly non-normal stable loops (DAREX 12,
+//!      `Â = [0 1e6; 0 0]`: `r = 5e-19` while the true distance to
+//!      instability is 1e-6), so in discrete time an eigenvalue undecided by
+//!      its first-order bound is refused only when it is within the floor `δ`
+//!      of the unit circle; a discrete analogue of Byers' test (unimodular
+//!      eigenvalues of a symplectic pencil) is not implemented.
 //!
 //! So an `X` is accepted only when its closed loop is stable together with
 //! everything within its rounding uncertainty (case 1 to first order, case 3
@@ -310,7 +317,10 @@ pub(crate) fn require_stabilizing(cl: &ClosedLoop, time: Time, par: Par) -> Resu
             }
             Time::Discrete => {
                 let radius = certified_radius(a, time, par);
-                if radius.is_some_and(|r| r > beta) {
+                // The Stein certificate is pessimistic for strongly non-normal
+                // loops (DAREX 12, `[0 1e6; 0 0]`: r = 5e-19 for a true distance
+                // of 1e-6): without it, the floor rule decides (module doc).
+                if radius.is_some_and(|r| r > beta) || margin(e.lambda) > delta {
                     return Ok(());
                 }
                 match radius {
