@@ -21,6 +21,12 @@ from gramian.exceptions import LinAlgError, LinAlgWarning, SingularEquationError
 from conftest import rel
 
 
+def _fro(m):
+    """Frobenius norm without overflow in its sum of squares (X may be ~1e157)."""
+    big = np.abs(m).max(initial=0.0)
+    return float(np.linalg.norm(m / big) * big) if big > 0 else 0.0
+
+
 def care_parts(a, b, q, r, x, e=None, s=None):
     """Residual of the CARE over the sum of its terms, and the gain K."""
     n, m = b.shape
@@ -32,8 +38,8 @@ def care_parts(a, b, q, r, x, e=None, s=None):
     atxe = a.conj().T @ xe
     quad = nmat.conj().T @ k
     f = atxe + atxe.conj().T - quad + q
-    terms = 2 * np.linalg.norm(atxe) + np.linalg.norm(quad) + np.linalg.norm(q)
-    return np.linalg.norm(f) / (terms if terms else 1.0), k
+    terms = 2 * _fro(atxe) + _fro(quad) + _fro(q)
+    return _fro(f) / (terms if terms else 1.0), k
 
 
 def dare_parts(a, b, q, r, x, e=None, s=None):
@@ -46,8 +52,8 @@ def dare_parts(a, b, q, r, x, e=None, s=None):
     k = np.linalg.solve(r + b.conj().T @ x @ b, nmat)
     quad = nmat.conj().T @ k
     f = atxa - etxe - quad + q
-    terms = np.linalg.norm(atxa) + np.linalg.norm(etxe) + np.linalg.norm(quad) + np.linalg.norm(q)
-    return np.linalg.norm(f) / (terms if terms else 1.0), k
+    terms = _fro(atxa) + _fro(etxe) + _fro(quad) + _fro(q)
+    return _fro(f) / (terms if terms else 1.0), k
 
 
 def closed_loop_eigenvalues(a, b, k, e=None):

@@ -148,7 +148,14 @@ fn spectral_radius_estimate_and_refusal() {
     )
     .unwrap();
     assert!((s.spectral_radius - 0.49 / 0.64).abs() < 1e-14);
-    assert!((s.x[(0, 0)] - 1.0 / (1.0 - 0.36 - 0.49)).abs() < 1e-12);
+    // the fixed point stops at a relative residual of 1e-13; the error is that
+    // over 1 − ρ = 0.23 (linear convergence), relative to X = 6.67
+    let exact = 1.0 / (1.0 - 0.36 - 0.49);
+    assert!(
+        (s.x[(0, 0)] - exact).abs() < 1e-12 * exact / (1.0 - 0.49 / 0.64),
+        "{}",
+        s.x[(0, 0)] - exact
+    );
     // a² + n² > 1 with |a| < 1: A stable, the operator not a contraction
     let n = Mat::from_fn(1, 1, |_, _| 0.9);
     let err = solve_generalized_stein(

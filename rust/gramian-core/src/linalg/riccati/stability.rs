@@ -306,6 +306,18 @@ pub(crate) fn require_stabilizing(cl: &ClosedLoop, time: Time, par: Par) -> Resu
             uncertainty(&e)
         )));
     }
+    if let Some(e) = undecided.filter(|e| margin(e.lambda) <= 0.0) {
+        // A distance to instability (Byers) or a floor says nothing about the
+        // side of the boundary: a computed eigenvalue on the unstable side is
+        // refused.
+        return Err(GramianError::Singular(format!(
+            "no stabilizing solution found: the computed X is not numerically stabilizing \
+             (its closed loop A − B K has {}, on the unstable side of the boundary within \
+             its rounding uncertainty {:.1e}); {ADVICE}",
+            describe(&e),
+            uncertainty(&e)
+        )));
+    }
     if let Some(e) = undecided {
         let beta = 10.0 * backward;
         let certificate = match time {
