@@ -11,41 +11,16 @@ import pytest
 import scipy.linalg as sla
 
 import gramian
+from gramian.examples import al_baiyat_state_affine
 from gramian.linalg import solve_generalized_lyapunov, solve_generalized_stein
 
 # ---------------------------------------------------------------- paper 001, section 5
-# Transcribed from the paper (checked twice against the printed matrices; the odd
-# digits B1[5] = 0.0564 and C[6] = 0.08602 are as printed).
-PAPER_A = np.array([
-    [0.077, 0, 0, 0, 0, 0, -0.044],
-    [0, 0.149, -0.043, 0, 0, 0, 0],
-    [0, 0, 0.467, 0, 0, 0, 0],
-    [0, 0, -0.005, 0.152, 0, 0, 0],
-    [0, 0, 0, 0, 0.391, 0, 0],
-    [0, 0, 0, 0, 0, 0.360, 0],
-    [0, 0, 0, 0, 0, 0, 0.413],
-])
-PAPER_N1 = 0.1 * np.array([
-    [0.632, 0.093, 0.644, 0.417, 0.825, 0.194, 0.726],
-    [0.888, 0.373, 0.721, 0.059, 0.779, 0.401, 0.329],
-    [0.859, 0.519, 0.636, 0.642, 0.801, 0.284, 0.190],
-    [0.766, 0.789, 0.668, 0.440, 0.490, 0.463, 0.899],
-    [0.260, 0.396, 0.017, 0.601, 0.125, 0.793, 0.138],
-    [0.484, 0.657, 0.797, 0.614, 0.405, 0.396, 0.567],
-    [0.463, 0.782, 0.472, 0.180, 0.890, 0.421, 0.555],
-])
-PAPER_N2 = 0.1 * np.array([
-    [0.001, 0.599, 0.672, 0.834, 0.372, 0.721, 0.869],
-    [0.001, 0.181, 0.554, 0.343, 0.248, 0.120, 0.226],
-    [0.681, 0.736, 0.188, 0.237, -0.881, 0.350, 0.206],
-    [0.640, 0.624, 0.188, 0.609, 0.010, 0.529, 0.089],
-    [0.281, 0.729, 0.071, 0.250, 0.169, 0.156, 0.193],
-    [0.368, 0.083, 0.342, 0.684, 0.865, 0.729, 0.559],
-    [0.601, 0.072, 0.838, 0.690, 0.215, 0.139, 0.612],
-])
-PAPER_B1 = np.array([0.795, 0.696, 0.753, 0.670, 0.633, 0.0564, 0.598])
-PAPER_B2 = np.array([0.223, 0.319, 0.700, 0.117, 0.763, 0.526, 0.554])
-PAPER_C = np.array([[0.588, 0.330, 0.703, 0.143, 0.162, 0.485, 0.08602]])
+# The paper's data: gramian.examples.al_baiyat_state_affine (transcribed from the
+# printed matrices, checked twice).
+_PAPER = al_baiyat_state_affine()
+PAPER_A, PAPER_C = _PAPER.A, _PAPER.C
+PAPER_N1, PAPER_N2 = _PAPER.N
+PAPER_B1, PAPER_B2 = (b.ravel() for b in _PAPER.B)
 PAPER_HSV_PRINTED = [3.6662, 0.1782, 0.0675, 0.0282, 0.0075, 0.0016, 0.0011]
 
 
@@ -310,3 +285,19 @@ def test_bad_input():
 def test_stall_is_a_linalg_error_naming_the_residual():
     with pytest.raises(np.linalg.LinAlgError, match="relative residual"):
         solve_generalized_stein(PAPER_A, [PAPER_N1, PAPER_N2], np.eye(7), tol=1e-30)
+
+
+def test_example_script_prints_the_order_2_offset(tmp_path):
+    """examples/state_affine.py runs; order 2 has the steady-state offset the paper discusses."""
+    import re
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[1] / "examples" / "state_affine.py"
+    out = subprocess.run([sys.executable, str(script), "--plot", str(tmp_path / "step.png")],
+                         capture_output=True, text=True, timeout=300, check=True).stdout
+    offset = re.search(r"steady-state offset of order 2: (\S+) \((\S+) %\)", out)
+    assert offset is not None, out
+    assert -5.0 < float(offset.group(2)) < -0.5  # a visible offset, as in the paper's Figure 1
+    assert (tmp_path / "step.png").stat().st_size > 0

@@ -363,3 +363,16 @@ def test_cli(capsys):
     assert "dominant_pole_truncation" in capsys.readouterr().out
     assert main(["reduce", "example:enns", "--tol", "1e-2", "--method", "dominant"]) == 2
     assert "--order only" in capsys.readouterr().err
+
+
+def test_example_script_prints_the_paper_models(tmp_path):
+    """examples/schur_pole_retention.py runs and prints the order-1 model of section 3.1."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[1] / "examples" / "schur_pole_retention.py"
+    out = subprocess.run([sys.executable, str(script), "--plot", str(tmp_path / "steps.png")],
+                         capture_output=True, text=True, timeout=300, check=True).stdout
+    assert "(+1006) / (+1 +26.71)" in out  # paper 003, Table 1, order 1
+    assert "-26.7106" in out and (tmp_path / "steps.png").stat().st_size > 0
