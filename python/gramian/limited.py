@@ -129,7 +129,7 @@ def band_error(full: StateSpace, red: StateSpace, lo: float, hi: float) -> tuple
     top = hi if math.isfinite(hi) else 10.0 * max(1.0, float(np.linalg.norm(full.A, 1)))
     lin = np.linspace(lo, top, BAND_GRID // 2)
     log = np.geomspace(max(lo, top * 1e-6), top, BAND_GRID - BAND_GRID // 2)
-    extra = np.abs(np.linalg.eigvals(red.A).imag) if red.n else np.zeros(0)
+    extra = np.abs(red.poles().imag) if red.n else np.zeros(0)
     w = np.unique(np.concatenate([lin, log, extra[(extra >= lo) & (extra <= top)]]))
     err = _sigma_max(full.freqresp(w) - red.freqresp(w))
     return float(np.max(err)), int(w.size)
@@ -148,7 +148,7 @@ def interval_error(full: StateSpace, red: StateSpace, lo: float, hi: float) -> t
     if math.isfinite(hi):
         top = hi
     else:
-        slow = float(np.min(-np.linalg.eigvals(full.A).real)) if full.n else 1.0
+        slow = float(np.min(-full.poles().real)) if full.n else 1.0
         top = lo + 30.0 / max(slow, 1e-300)
     times = np.linspace(lo, top, INTERVAL_GRID)
     h = times[1] - times[0]
