@@ -54,3 +54,17 @@ def common_dtype(*arrays: np.ndarray) -> np.dtype:
 def cast_all(dtype: np.dtype, *arrays: np.ndarray) -> tuple[np.ndarray, ...]:
     """Cast every array to `dtype` (no copy where already of that dtype)."""
     return tuple(a.astype(dtype, copy=False) for a in arrays)
+
+
+def nonnegative_interval(value, what: str) -> tuple[float, float]:
+    """``(lo, hi)`` as floats, checked: ``0 ≤ lo < hi ≤ inf``."""
+    try:
+        lo, hi = (float(v) for v in value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what} must be a pair (lower, upper) of numbers, got {value!r}") from None
+    if np.isnan(lo) or np.isnan(hi) or lo < 0 or np.isinf(lo) or not lo < hi:
+        raise ValueError(
+            f"{what} must satisfy 0 <= lower < upper (upper may be inf), got ({lo}, {hi}); "
+            "the range is empty or reversed"
+        )
+    return lo, hi

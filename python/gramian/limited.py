@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from ._validation import nonnegative_interval
 from .exceptions import UnstableSystemError
 from .systems import StateSpace
 
@@ -24,20 +25,6 @@ BAND_GRID = 400
 
 #: Time-grid points of ``info['interval_error']``.
 INTERVAL_GRID = 400
-
-
-def _limits(value, what: str) -> tuple[float, float]:
-    """``(lo, hi)`` as floats, checked: ``0 ≤ lo < hi ≤ inf``."""
-    try:
-        lo, hi = (float(v) for v in value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{what} must be a pair (lower, upper) of numbers, got {value!r}") from None
-    if math.isnan(lo) or math.isnan(hi) or lo < 0 or math.isinf(lo) or not lo < hi:
-        raise ValueError(
-            f"{what} must satisfy 0 <= lower < upper (upper may be inf), got ({lo}, {hi}); "
-            "an empty or reversed range has no Gramian"
-        )
-    return lo, hi
 
 
 def limited_bt(s: StateSpace, work: StateSpace, order, tol, method: str, frequency_band,
@@ -62,9 +49,9 @@ def limited_bt(s: StateSpace, work: StateSpace, order, tol, method: str, frequen
             "frequency_band / time_interval are implemented for continuous-time systems only "
             "(the discrete-time limited Gramians are not)"
         )
-    kind, (lo, hi) = (("frequency", _limits(frequency_band, "frequency_band"))
+    kind, (lo, hi) = (("frequency", nonnegative_interval(frequency_band, "frequency_band"))
                       if frequency_band is not None
-                      else ("time", _limits(time_interval, "time_interval")))
+                      else ("time", nonnegative_interval(time_interval, "time_interval")))
     if isinstance(order, bool) or not isinstance(order, (int, np.integer)):
         raise ValueError(f"order must be an integer, got {order!r}")
     if not 0 <= order <= s.n:
@@ -99,7 +86,7 @@ def limited_bt(s: StateSpace, work: StateSpace, order, tol, method: str, frequen
         info["cond_T"] = condition(t)
     red = StateSpace(parts[0], parts[1], parts[2], parts[3])
     info["equilibrated"] = scaling is not None
-    info["stable"] = bool(order == 0 or np.all(np.linalg.eigvals(red.A).real < 0))
+    info["stable"] = red.is_stable()
     t2 = time.perf_counter()
     if kind == "frequency":
         info["band_error"], info["band_grid"] = band_error(s, red, lo, hi)

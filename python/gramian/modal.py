@@ -14,6 +14,7 @@ import warnings
 import numpy as np
 
 from . import _core
+from ._validation import nonnegative_interval
 from .exceptions import LinAlgWarning
 from .reduction import Reduction
 from .systems import StateSpace, as_statespace
@@ -29,15 +30,6 @@ COND_WARN = 1e8
 #: defective A, e.g. a Jordan block split by rounding into λ ± 1e-7): their
 #: dominance measures say nothing about their joint contribution, a ``LinAlgWarning``.
 MODAL_WARN = 1e6
-
-
-def _finite_float(x, what: str) -> float:
-    if isinstance(x, bool) or not isinstance(x, (int, float, np.integer, np.floating)):
-        raise ValueError(f"{what} must be a number, got {x!r}")
-    x = float(x)
-    if np.isnan(x):
-        raise ValueError(f"{what} must not be NaN")
-    return x
 
 
 def _selection(select, n: int, dt):
@@ -56,12 +48,7 @@ def _selection(select, n: int, dt):
                 f"order of sys.poles()), got shape {arr.shape}")
         return "mask", None, [bool(v) for v in arr]
     if arr.shape == (2,) and arr.dtype.kind in "iuf":
-        lo = _finite_float(select[0], "w_lo")
-        hi = _finite_float(select[1], "w_hi")
-        if not (np.isfinite(lo) and 0 <= lo < hi):
-            raise ValueError(
-                f"the frequency interval (w_lo, w_hi) must have 0 <= w_lo < w_hi (w_hi may be "
-                f"inf), got ({lo}, {hi}): it is empty or reversed")
+        lo, hi = nonnegative_interval(select, "the frequency interval (w_lo, w_hi)")
         scale = 1.0 if dt is None else float(dt)  # discrete: rad/s → rad/sample
         return "band", (lo * scale, hi * scale), None
     raise ValueError(
